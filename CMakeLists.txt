@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.25)
+project(rotsync
+  VERSION 0.1.0
+  DESCRIPTION "Network rotation-interpolation service for multiplayer games"
+  LANGUAGES CXX)
+
+if(PROJECT_SOURCE_DIR STREQUAL PROJECT_BINARY_DIR)
+  message(FATAL_ERROR "In-source builds are not supported: use ./scripts/build "
+                      "or cmake -S . -B build.")
+endif()
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+option(ROTSYNC_BUILD_TESTS "Build the tests" ON)
+option(ROTSYNC_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(ROTSYNC_WERROR "Treat warnings as errors" OFF)
+
+include(cmake/RotsyncWarnings.cmake)
+
+find_package(glm CONFIG REQUIRED)
+
+# Layers, lowest first; each may use only those above it in this list.
+add_subdirectory(math)   # orientation math: GLM only
+add_subdirectory(cli)    # build/bin/rotsync
+
+if(ROTSYNC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ROTSYNC_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

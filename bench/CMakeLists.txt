@@ -1,0 +1,24 @@
+# Benchmarks (Google Benchmark). Figures and the commands that produce them:
+# docs/BENCHMARKS.md. Speed is measured here, never asserted by a test.
+find_package(benchmark CONFIG REQUIRED)
+
+add_executable(rotsync_math_benchmark
+  math/turn_set_benchmark.cc)
+target_link_libraries(rotsync_math_benchmark PRIVATE
+  rotsync::math glm::glm benchmark::benchmark)
+rotsync_warnings(rotsync_math_benchmark)
+
+if(ROTSYNC_BUILD_TESTS)
+  # Runs every benchmark for a moment on small sizes, so that the default test
+  # run catches one that crashes or whose accuracy self-check reports an error
+  # (Google Benchmark prints "ERROR OCCURRED" for SkipWithError). No timing is
+  # asserted.
+  add_test(NAME math_benchmark_smoke
+    COMMAND rotsync_math_benchmark
+      --benchmark_min_time=0.01
+      "--benchmark_filter=/(objects:)?1000(/|$)|Hard")
+  set_tests_properties(math_benchmark_smoke PROPERTIES
+    LABELS "smoke"
+    FAIL_REGULAR_EXPRESSION "ERROR OCCURRED"
+    TIMEOUT 120)
+endif()

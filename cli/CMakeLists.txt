@@ -1,0 +1,32 @@
+# build/bin/rotsync: the command-line tool.
+#
+#   rotsync_cli_common  running a CLI11 app (exit statuses, one-line errors),
+#                       parsing numbers and printing math types (text, JSON);
+#                       shared by every group of subcommands.
+#   rotsync_cli_math    the `rotsync math ...` subcommands (no server needed).
+#   rotsync             main() only: wires the groups into one CLI11 app.
+#
+# A later group (the RPC subcommands: create-room, set-target, watch...) is a
+# library next to rotsync_cli_math, added to the app in main.cc.
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3.11 CONFIG REQUIRED)
+
+add_library(rotsync_cli_common
+  args.cc
+  output.cc
+  run.cc)
+target_include_directories(rotsync_cli_common PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>)
+target_compile_features(rotsync_cli_common PUBLIC cxx_std_20)
+target_link_libraries(rotsync_cli_common PUBLIC
+  rotsync::math CLI11::CLI11 nlohmann_json::nlohmann_json)
+rotsync_warnings(rotsync_cli_common)
+
+add_library(rotsync_cli_math
+  math_commands.cc)
+target_link_libraries(rotsync_cli_math PUBLIC rotsync_cli_common)
+rotsync_warnings(rotsync_cli_math)
+
+add_executable(rotsync main.cc)
+target_link_libraries(rotsync PRIVATE rotsync_cli_math)
+rotsync_warnings(rotsync)

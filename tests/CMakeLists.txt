@@ -1,0 +1,18 @@
+# Tests mirror the source tree: tests/math for math/, tests/cli for cli/,
+# tests/reference for comparisons against independent implementations.
+#
+# Labels: "unit" (fast, default), "reference" (scipy oracle), "cli", and
+# "soak" (long runs, excluded from ./scripts/test; run with
+# ./scripts/test --soak).
+find_package(GTest CONFIG REQUIRED)
+include(GoogleTest)
+
+find_program(ROTSYNC_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT ROTSYNC_PYTHON3)
+  message(FATAL_ERROR "/usr/bin/python3 (Debian's, with python3-scipy) is "
+                      "needed by the tests; run ./scripts/deps")
+endif()
+
+add_subdirectory(math)
+add_subdirectory(reference)
+add_subdirectory(cli)
