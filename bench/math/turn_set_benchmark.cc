@@ -128,6 +128,29 @@ inline glm::quat glm_rotate_towards(const glm::quat& q, const glm::quat& t,
   return glm::slerp(q, t, limit / angle);
 }
 
+// Times `step` (one step of every object), re-arming every turn with
+// `rearm` every kRearmPeriod steps with the timer paused, so that no turn
+// arrives while timed. One untimed step after each re-arm leaves the caches
+// as the timed steps find them (re-arming has just written every array).
+template <typename Rearm, typename Step>
+void time_steps(benchmark::State& state, Rearm rearm, Step step) {
+  rearm();
+  step();
+  int since_arm = 1;
+  for (auto _ : state) {
+    if (since_arm == kRearmPeriod) {
+      state.PauseTiming();
+      rearm();
+      step();
+      since_arm = 1;
+      state.ResumeTiming();
+    }
+    step();
+    benchmark::ClobberMemory();
+    ++since_arm;
+  }
+}
+
 // --- Throughput ------------------------------------------------------------
 
 void BM_TurnSetStep(benchmark::State& state) {
@@ -135,24 +158,8 @@ void BM_TurnSetStep(benchmark::State& state) {
   const auto turns = make_turns(n, 1);
   TurnSet set;
   set.reserve(n);
-  arm(set, turns);
-  set.step();  // untimed, see below
-  int since_arm = 1;
   std::size_t arrivals = 0;
-  for (auto _ : state) {
-    if (since_arm == kRearmPeriod) {
-      state.PauseTiming();
-      arm(set, turns);
-      // One untimed step leaves the caches as the timed steps find them
-      // (re-arming has just written every array).
-      set.step();
-      since_arm = 1;
-      state.ResumeTiming();
-    }
-    arrivals += set.step();
-    benchmark::ClobberMemory();
-    ++since_arm;
-  }
+  time_steps(state, [&] { arm(set, turns); }, [&] { arrivals += set.step(); });
   set_per_object(state, n);
   // 0: every object moved in every timed step.
   state.counters["arrivals"] = static_cast<double>(arrivals);
@@ -170,26 +177,12 @@ void BM_GlmSlerpStep(benchmark::State& state) {
     t[i] = to_float(turns[i].target);
     limit[i] = static_cast<float>(turns[i].limit);
   }
-  q = start;
   auto step = [&] {
     for (std::size_t i = 0; i < n; ++i) {
       q[i] = glm_rotate_towards(q[i], t[i], limit[i]);
     }
   };
-  step();  // untimed, as in BM_TurnSetStep
-  int since_arm = 1;
-  for (auto _ : state) {
-    if (since_arm == kRearmPeriod) {
-      state.PauseTiming();
-      q = start;
-      step();  // untimed, as in BM_TurnSetStep
-      since_arm = 1;
-      state.ResumeTiming();
-    }
-    step();
-    benchmark::ClobberMemory();
-    ++since_arm;
-  }
+  time_steps(state, [&] { q = start; }, step);
   benchmark::DoNotOptimize(q.data());
   set_per_object(state, n);
 }
@@ -204,26 +197,12 @@ void BM_DoubleRotateTowards(benchmark::State& state) {
     t[i] = turns[i].target;
     limit[i] = turns[i].limit;
   }
-  q = start;
   auto step = [&] {
     for (std::size_t i = 0; i < n; ++i) {
       q[i] = rotsync::math::rotate_towards(q[i], t[i], limit[i]);
     }
   };
-  step();  // untimed, as in BM_TurnSetStep
-  int since_arm = 1;
-  for (auto _ : state) {
-    if (since_arm == kRearmPeriod) {
-      state.PauseTiming();
-      q = start;
-      step();  // untimed, as in BM_TurnSetStep
-      since_arm = 1;
-      state.ResumeTiming();
-    }
-    step();
-    benchmark::ClobberMemory();
-    ++since_arm;
-  }
+  time_steps(state, [&] { q = start; }, step);
   benchmark::DoNotOptimize(q.data());
   set_per_object(state, n);
 }
