@@ -26,10 +26,13 @@ option(ROTSYNC_WERROR "Treat warnings as errors" OFF)
 include(cmake/RotsyncWarnings.cmake)
 
 find_package(glm CONFIG REQUIRED)
+find_package(absl CONFIG REQUIRED)
 
 # Layers, lowest first; each may use only those above it in this list.
-add_subdirectory(math)   # orientation math: GLM only
-add_subdirectory(cli)    # build/bin/rotsync
+add_subdirectory(math)    # orientation math: GLM only
+add_subdirectory(server)  # config (settings) and core (rooms, ticks): no gRPC
+add_subdirectory(proto)   # rotsync.v1 messages and gRPC stubs
+add_subdirectory(cli)     # build/bin/rotsync
 
 if(ROTSYNC_BUILD_TESTS)
   enable_testing()

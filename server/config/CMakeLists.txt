@@ -1,0 +1,9 @@
+# rotsync::config — rotsyncd's settings, their defaults and validation. No
+# parsing here: main() reads flags, environment and file.
+add_library(rotsync_config server_config.cc)
+add_library(rotsync::config ALIAS rotsync_config)
+target_include_directories(rotsync_config PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_compile_features(rotsync_config PUBLIC cxx_std_20)
+target_link_libraries(rotsync_config PUBLIC absl::status)
+rotsync_warnings(rotsync_config)

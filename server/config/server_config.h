@@ -1,0 +1,59 @@
+// ServerConfig: every setting of rotsyncd, with its default and bounds,
+// declared once.
+//
+// main() fills it from flags, environment and a config file (flags override
+// environment override file: server/rotsyncd/flags.h) and calls validate()
+// before anything starts; a bad setting stops the start with a message that
+// names it. Nothing below main() reads flags, environment or files.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+#include <absl/status/status.h>
+
+namespace rotsync::config {
+
+enum class LogFormat { kHuman, kJson };
+
+struct ServerConfig {
+  // gRPC listen address, host:port. 127.0.0.1 by default: rotsyncd only
+  // listens beyond the machine when told to (0.0.0.0:50051 in a container).
+  std::string listen = "127.0.0.1:50051";
+  // Default tick rate of new rooms, hertz.
+  double tick_hz = 60;
+  // Limits.
+  std::uint32_t max_rooms = 1000;
+  std::uint32_t max_objects_per_room = 100'000;
+  std::uint32_t max_streams = 20'000;       // Subscribe + Sync + PushTargets
+  std::uint32_t max_message_bytes = 4 << 20;  // largest request accepted
+  std::uint32_t max_id_bytes = 128;           // room and object ids, owners
+  std::uint32_t max_batch_targets = 100'000;  // per BatchSetTargets / message
+  // Frames a slow subscriber may have queued before it is sent a coalesced
+  // frame instead.
+  std::uint32_t max_queued_frames = 2;
+  // Logging.
+  std::string log_level = "info";  // trace debug info warn error critical off
+  LogFormat log_format = LogFormat::kHuman;
+  // Prometheus metrics listen address, host:port; empty disables.
+  std::string metrics_listen = "127.0.0.1:9464";
+  // On SIGTERM/SIGINT: how long open streams get to end before exit.
+  std::chrono::milliseconds shutdown_grace{5000};
+  // Tick threads (rooms are spread over them); 0 = one per core.
+  std::uint32_t tick_threads = 1;
+
+  // OK, or INVALID_ARGUMENT naming the first bad setting and its bounds.
+  absl::Status validate() const;
+};
+
+// Bounds, shared by validate() and the docs.
+inline constexpr double kMinTickHz = 1;
+inline constexpr double kMaxTickHz = 240;
+
+// A host:port with a port in 1..65535 (0 allowed: pick a free port, for
+// tests). Host may be a name, an IPv4 address or a bracketed IPv6 address.
+absl::Status check_host_port(const std::string& value, const std::string& setting,
+                             bool allow_empty);
+
+}  // namespace rotsync::config

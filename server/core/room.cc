@@ -1,0 +1,324 @@
+#include "server/core/room.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include "rotsync/math/quaternion.h"
+#include "rotsync/math/validate.h"
+
+namespace rotsync::core {
+namespace {
+
+glm::quat to_float(const math::Quat& q) { return glm::quat(q); }
+math::Quat to_double(const glm::quat& q) { return math::Quat(q); }
+
+// Targets are kept exactly representable in float, the precision of the
+// orientations frames carry, so that "arrived" means equal, bit for bit.
+math::Quat float_exact(const math::Quat& q) { return to_double(to_float(q)); }
+
+bool same_orientation(const glm::quat& a, const math::Quat& b) {
+  const glm::quat f = to_float(b);
+  return a == f || a == -f;
+}
+
+// Overloaded lambdas for std::visit.
+template <typename... F>
+struct Visitor : F... {
+  using F::operator()...;
+};
+template <typename... F>
+Visitor(F...) -> Visitor<F...>;
+
+}  // namespace
+
+Room::Room(std::string id, double tick_hz, Nanos start, RoomLimits limits)
+    : id_(std::move(id)),
+      tick_hz_(tick_hz),
+      limits_(limits),
+      schedule_(start, tick_hz) {}
+
+std::optional<std::uint32_t> Room::find(std::string_view id) const {
+  // Debian's Abseil has its own string_view type (not std::string_view).
+  const auto it = slots_.find(absl::string_view(id.data(), id.size()));
+  if (it == slots_.end()) return std::nullopt;
+  return it->second;
+}
+
+bool Room::has_object(std::string_view id) const { return find(id).has_value(); }
+
+absl::Status Room::create_object(const ObjectSpec& spec) {
+  if (spec.id.empty()) {
+    return absl::InvalidArgumentError("object id must not be empty");
+  }
+  auto q = math::check_unit_quat(spec.orientation, "orientation");
+  if (!q.ok()) return absl::InvalidArgumentError(q.error().to_string());
+  auto speed = math::check_non_negative(spec.max_speed_rad_per_s, "max_speed");
+  if (!speed.ok()) return absl::InvalidArgumentError(speed.error().to_string());
+  if (spec.position) {
+    auto p = math::check_finite(*spec.position, "position");
+    if (!p.ok()) return absl::InvalidArgumentError(p.error().to_string());
+  }
+  if (slots_.contains(spec.id)) {
+    return absl::AlreadyExistsError("object '" + spec.id +
+                                    "' already exists in room '" + id_ + "'");
+  }
+  if (objects_.size() >= limits_.max_objects) {
+    return absl::ResourceExhaustedError(
+        "room '" + id_ + "' has " + std::to_string(objects_.size()) +
+        " objects, the configured maximum per room");
+  }
+  Object o;
+  o.id = spec.id;
+  o.owner = spec.owner;
+  o.orientation = to_float(*q);
+  o.target = to_double(o.orientation);  // at rest where it is created
+  o.max_speed = static_cast<float>(*speed);
+  o.position = spec.position;
+  o.last_changed = last_tick_;
+  slots_.emplace(o.id, static_cast<std::uint32_t>(objects_.size()));
+  created_.push_back(o.id);
+  objects_.push_back(std::move(o));
+  return absl::OkStatus();
+}
+
+absl::Status Room::delete_object(std::string_view id) {
+  const auto slot = find(id);
+  if (!slot) {
+    return absl::NotFoundError("object '" + std::string(id) +
+                               "' not found in room '" + id_ + "'");
+  }
+  removed_.emplace_back(id);
+  remove_slot(*slot);
+  return absl::OkStatus();
+}
+
+void Room::remove_slot(std::uint32_t slot) {
+  erase_turn(slot);
+  slots_.erase(objects_[slot].id);
+  const auto last = static_cast<std::uint32_t>(objects_.size() - 1);
+  if (slot != last) {
+    objects_[slot] = std::move(objects_[last]);
+    slots_[objects_[slot].id] = slot;
+    if (objects_[slot].turn >= 0) {
+      // The turn set keys turns by slot.
+      turns_.set_key(static_cast<math::TurnSet::Index>(objects_[slot].turn), slot);
+    }
+  }
+  objects_.pop_back();
+}
+
+void Room::erase_turn(std::uint32_t slot) {
+  Object& o = objects_[slot];
+  if (o.turn < 0) return;
+  const auto i = static_cast<math::TurnSet::Index>(o.turn);
+  turns_.erase(i);
+  o.turn = -1;
+  if (i < turns_.size()) objects_[turns_.key(i)].turn = static_cast<std::int32_t>(i);
+}
+
+absl::StatusOr<ObjectInfo> Room::get_object(std::string_view id) const {
+  const auto slot = find(id);
+  if (!slot) {
+    return absl::NotFoundError("object '" + std::string(id) +
+                               "' not found in room '" + id_ + "'");
+  }
+  return info(objects_[*slot]);
+}
+
+absl::StatusOr<std::optional<math::Vec3>> Room::position(std::string_view id) const {
+  const auto slot = find(id);
+  if (!slot) {
+    return absl::NotFoundError("object '" + std::string(id) +
+                               "' not found in room '" + id_ + "'");
+  }
+  return objects_[*slot].position;
+}
+
+ObjectInfo Room::info(const Object& o) const {
+  const math::Quat orientation = to_double(o.orientation);
+  const math::Quat target =
+      glm::dot(orientation, o.target) < 0 ? -o.target : o.target;
+  return ObjectInfo{o.id,
+                    orientation,
+                    target,
+                    o.turn < 0 && same_orientation(o.orientation, o.target),
+                    o.max_speed,
+                    o.owner,
+                    o.position,
+                    o.last_changed};
+}
+
+std::vector<ObjectInfo> Room::list_objects(std::string_view after,
+                                           std::size_t limit) const {
+  std::vector<const Object*> matching;
+  for (const Object& o : objects_) {
+    if (o.id > after) matching.push_back(&o);
+  }
+  const std::size_t n = std::min(limit, matching.size());
+  std::partial_sort(matching.begin(), matching.begin() + static_cast<std::ptrdiff_t>(n),
+                    matching.end(),
+                    [](const Object* a, const Object* b) { return a->id < b->id; });
+  std::vector<ObjectInfo> out;
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) out.push_back(info(*matching[i]));
+  return out;
+}
+
+absl::Status Room::enqueue(Command command) {
+  if (!has_object(command.object_id)) {
+    return absl::NotFoundError("object '" + command.object_id +
+                               "' not found in room '" + id_ + "'");
+  }
+  if (pending_.size() >= limits_.max_pending_commands) {
+    return absl::ResourceExhaustedError(
+        "room '" + id_ + "' has " + std::to_string(pending_.size()) +
+        " commands waiting for the next tick, the configured maximum");
+  }
+  pending_.push_back(std::move(command));
+  return absl::OkStatus();
+}
+
+absl::Status Room::enqueue_all(std::vector<Command> commands) {
+  for (const Command& c : commands) {
+    if (!has_object(c.object_id)) {
+      return absl::NotFoundError("object '" + c.object_id +
+                                 "' not found in room '" + id_ + "'");
+    }
+  }
+  if (pending_.size() + commands.size() > limits_.max_pending_commands) {
+    return absl::ResourceExhaustedError(
+        "room '" + id_ + "' cannot queue " + std::to_string(commands.size()) +
+        " more commands (" + std::to_string(pending_.size()) +
+        " waiting, configured maximum " +
+        std::to_string(limits_.max_pending_commands) + ")");
+  }
+  for (Command& c : commands) pending_.push_back(std::move(c));
+  return absl::OkStatus();
+}
+
+void Room::apply(const Command& command) {
+  // Commands were checked against the objects when queued; an object
+  // deleted since has nothing left to apply to.
+  const auto slot = find(command.object_id);
+  if (!slot) return;
+  Object& o = objects_[*slot];
+  std::visit(Visitor{
+                 [&](const AbsoluteTarget& t) {
+                   o.target = float_exact(t.orientation);
+                 },
+                 [&](const RelativeTarget& t) {
+                   o.target = float_exact(
+                       t.frame == RelativeFrame::kWorld
+                           ? math::compose(o.target, t.rotation)
+                           : math::compose(t.rotation, o.target));
+                 },
+                 [&](const Snap& s) {
+                   o.target = float_exact(s.orientation);
+                   o.orientation = to_float(o.target);
+                   o.snapped = true;
+                 },
+                 [&](const SetSpeed& s) {
+                   o.max_speed = static_cast<float>(s.max_speed_rad_per_s);
+                 },
+             },
+             command.kind);
+  if (!o.target_dirty) {
+    o.target_dirty = true;
+    dirty_.push_back(*slot);
+  }
+}
+
+void Room::start_or_stop_turn(std::uint32_t slot) {
+  Object& o = objects_[slot];
+  const math::Quat from = to_double(o.orientation);
+  const double max_angle =
+      static_cast<double>(o.max_speed) * (static_cast<double>(period().count()) * 1e-9);
+  const bool needs_turn = max_angle > 0 && !same_orientation(o.orientation, o.target);
+  if (!needs_turn) {
+    erase_turn(slot);
+    return;
+  }
+  if (o.turn >= 0) {
+    // Restart from where the turn is now: the new target or speed applies
+    // from this tick on.
+    turns_.restart(static_cast<math::TurnSet::Index>(o.turn), o.target, max_angle);
+  } else {
+    o.turn = static_cast<std::int32_t>(turns_.add(slot, from, o.target, max_angle));
+  }
+}
+
+TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
+                         FrameSink& sink) {
+  // 1. Commands, in arrival order.
+  applying_.swap(pending_);
+  for (const Command& c : applying_) apply(c);
+  std::vector<std::uint32_t> snapped;
+  for (const std::uint32_t slot : dirty_) {
+    Object& o = objects_[slot];
+    o.target_dirty = false;
+    if (o.snapped) {
+      o.snapped = false;
+      erase_turn(slot);
+      o.last_changed = tick;
+      snapped.push_back(slot);
+    } else {
+      start_or_stop_turn(slot);
+    }
+  }
+  dirty_.clear();
+  const std::size_t applied = applying_.size();
+  applying_.clear();
+
+  // 2. One step for every moving object.
+  turns_.step();
+
+  // 3. The frame.
+  sink.begin(tick, server_time);
+  for (const std::string& id : removed_) sink.removed(id);
+  std::size_t changed = 0;
+  for (const std::string& id : created_) {
+    if (const auto slot = find(id)) {
+      const Object& o = objects_[*slot];
+      if (o.turn < 0 && o.last_changed != tick) {
+        sink.object(o.id, o.orientation);
+        ++changed;
+      }
+    }
+  }
+  for (const std::uint32_t slot : snapped) {
+    sink.object(objects_[slot].id, objects_[slot].orientation);
+    ++changed;
+  }
+  for (math::TurnSet::Index i = 0; i < turns_.size(); ++i) {
+    Object& o = objects_[turns_.key(i)];
+    o.orientation = turns_.orientation_f(i);
+    o.last_changed = tick;
+    sink.object(o.id, o.orientation);
+    ++changed;
+  }
+  sink.end();
+  // Arrived turns leave the set; walking backwards keeps the indices of the
+  // turns not yet visited valid as erase() moves the last one forward.
+  for (math::TurnSet::Index i = static_cast<math::TurnSet::Index>(turns_.size()); i-- > 0;) {
+    if (turns_.arrived(i)) erase_turn(turns_.key(i));
+  }
+  created_.clear();
+  removed_.clear();
+  last_tick_ = tick;
+  return TickStats{tick, missed, applied, changed, turns_.size()};
+}
+
+std::optional<TickStats> Room::tick_if_due(Nanos now, FrameSink& sink) {
+  const auto due = schedule_.poll(now);
+  if (!due) return std::nullopt;
+  return run_tick(due->tick, due->deadline, due->missed, sink);
+}
+
+void Room::snapshot(FrameSink& sink) const {
+  sink.begin(last_tick_, schedule_.deadline(last_tick_));
+  for (const Object& o : objects_) sink.object(o.id, o.orientation);
+  sink.end();
+}
+
+}  // namespace rotsync::core

@@ -1,0 +1,172 @@
+// Room: a set of objects that tick together (a match, a world).
+//
+// An object has an orientation, a target, and a maximum angular speed. Each
+// tick, the room
+//   1. applies the commands received since the previous tick, in arrival
+//      order (for an object's target the last one wins; relative rotations
+//      compose in order; a snap sets the orientation at once),
+//   2. advances every moving object toward its target by at most
+//      max_speed * period of true 3D angle (rotsync::math::TurnSet, closed
+//      form from the start of each turn, so nothing drifts),
+//   3. reports to a FrameSink the objects whose orientation changed in this
+//      tick, and the objects created and deleted since the previous tick.
+// Objects at rest cost nothing per tick.
+//
+// Units: radians, radians per second; time in nanoseconds of the server's
+// monotonic clock, passed in by the caller (the room never reads a clock).
+//
+// Thread-safety: none. rotsyncd guards each room with a mutex of its own;
+// tests drive a room from one thread.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <absl/container/flat_hash_map.h>
+#include <absl/status/status.h>
+#include <absl/status/statusor.h>
+#include <glm/ext/quaternion_float.hpp>
+#include <glm/ext/vector_float3.hpp>
+
+#include "rotsync/math/turn_set.h"
+#include "rotsync/math/types.h"
+#include "server/core/clock.h"
+#include "server/core/target.h"
+#include "server/core/tick_schedule.h"
+
+namespace rotsync::core {
+
+struct ObjectSpec {
+  std::string id;
+  math::Quat orientation = math::identity();  // unit
+  double max_speed_rad_per_s = 0;              // finite, >= 0
+  std::string owner;                           // free-form label, may be empty
+  std::optional<math::Vec3> position;          // for look-at-point targets
+};
+
+struct ObjectInfo {
+  std::string id;
+  math::Quat orientation;  // as of the last tick
+  math::Quat target;       // sign-aligned with the orientation
+  bool at_target;          // not moving: orientation == target
+  double max_speed_rad_per_s;
+  std::string owner;
+  std::optional<math::Vec3> position;
+  Tick last_changed_tick;  // tick whose frame last carried a new orientation
+};
+
+// Receives one tick's frame, or a snapshot, object by object. The room calls
+// it synchronously from tick() / snapshot(); ids are valid only during the
+// call.
+class FrameSink {
+ public:
+  virtual ~FrameSink() = default;
+  virtual void begin(Tick tick, Nanos server_time) = 0;
+  virtual void object(std::string_view id, const glm::quat& orientation) = 0;
+  virtual void removed(std::string_view id) = 0;
+  virtual void end() = 0;
+};
+
+struct RoomLimits {
+  std::uint32_t max_objects = 100'000;
+  std::uint32_t max_pending_commands = 1'000'000;
+};
+
+struct TickStats {
+  Tick tick;
+  std::uint64_t missed;      // ticks skipped before this one (overrun)
+  std::size_t commands;      // applied in this tick
+  std::size_t changed;       // objects in the frame
+  std::size_t moving;        // objects still turning after this tick
+};
+
+class Room {
+ public:
+  // Precondition: 1 <= tick_hz <= 240 (validated by the caller's config).
+  Room(std::string id, double tick_hz, Nanos start, RoomLimits limits = {});
+
+  const std::string& id() const noexcept { return id_; }
+  double tick_hz() const noexcept { return tick_hz_; }
+  Nanos period() const noexcept { return schedule_.period(); }
+  std::size_t object_count() const noexcept { return objects_.size(); }
+  std::size_t moving_count() const noexcept { return turns_.size(); }
+  // The last tick run (0 before the first).
+  Tick last_tick() const noexcept { return last_tick_; }
+  const TickSchedule& schedule() const noexcept { return schedule_; }
+
+  // INVALID_ARGUMENT for a bad spec, ALREADY_EXISTS, RESOURCE_EXHAUSTED at
+  // limits.max_objects. The object appears in the next tick's frame.
+  absl::Status create_object(const ObjectSpec& spec);
+  // NOT_FOUND. The deletion appears in the next tick's frame.
+  absl::Status delete_object(std::string_view id);
+  absl::StatusOr<ObjectInfo> get_object(std::string_view id) const;
+  // Ordered by id, from the first id greater than `after` (pagination),
+  // at most `limit` objects.
+  std::vector<ObjectInfo> list_objects(std::string_view after,
+                                       std::size_t limit) const;
+  bool has_object(std::string_view id) const;
+  // The object's position, for resolving a look-at-point target.
+  absl::StatusOr<std::optional<math::Vec3>> position(std::string_view id) const;
+
+  // Queues a command for the next tick. NOT_FOUND for an unknown object,
+  // RESOURCE_EXHAUSTED when limits.max_pending_commands are queued; nothing
+  // is queued then. Precondition: the command's values are valid (unit
+  // quaternions, finite speeds >= 0): the boundary checks them.
+  absl::Status enqueue(Command command);
+  // All or nothing: either every command is queued or none is (the first
+  // unknown object is named in the status).
+  absl::Status enqueue_all(std::vector<Command> commands);
+
+  // Runs the tick due at `now`, if any (see TickSchedule), and reports its
+  // frame to `sink`. Returns nothing when no tick is due.
+  std::optional<TickStats> tick_if_due(Nanos now, FrameSink& sink);
+  // Runs one tick with the given number and time, whatever the schedule
+  // says (for callers that schedule many rooms themselves, and tests).
+  TickStats run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
+                     FrameSink& sink);
+
+  // Every object's current orientation as one frame at the last tick (what
+  // a new subscriber starts from).
+  void snapshot(FrameSink& sink) const;
+
+ private:
+  struct Object {
+    std::string id;
+    std::string owner;
+    glm::quat orientation;  // float storage: what frames carry
+    math::Quat target;
+    float max_speed;
+    std::int32_t turn = -1;  // index in turns_, -1 at rest
+    std::optional<math::Vec3> position;
+    Tick last_changed = 0;
+    bool target_dirty = false;  // the tick's commands changed target or speed
+    bool snapped = false;       // the tick's commands set the orientation
+  };
+
+  void apply(const Command& command);
+  void start_or_stop_turn(std::uint32_t slot);
+  void erase_turn(std::uint32_t slot);
+  void remove_slot(std::uint32_t slot);
+  ObjectInfo info(const Object& o) const;
+  std::optional<std::uint32_t> find(std::string_view id) const;
+
+  std::string id_;
+  double tick_hz_;
+  RoomLimits limits_;
+  TickSchedule schedule_;
+  Tick last_tick_ = 0;
+
+  std::vector<Object> objects_;
+  absl::flat_hash_map<std::string, std::uint32_t> slots_;
+  math::TurnSet turns_;
+  std::vector<Command> pending_;
+  std::vector<Command> applying_;  // the tick's commands (keeps its capacity)
+  std::vector<std::uint32_t> dirty_;     // slots touched by this tick's commands
+  std::vector<std::string> created_;     // ids created since the last tick
+  std::vector<std::string> removed_;     // ids deleted since the last tick
+};
+
+}  // namespace rotsync::core

@@ -1,0 +1,6 @@
+add_executable(rotsync_config_test server_config_test.cc)
+target_link_libraries(rotsync_config_test PRIVATE rotsync::config GTest::gtest_main)
+set_target_properties(rotsync_config_test PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+rotsync_warnings(rotsync_config_test)
+gtest_discover_tests(rotsync_config_test PROPERTIES LABELS "unit")

@@ -1,0 +1,294 @@
+#include "server/core/room.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "rotsync/math/quaternion.h"
+#include "rotsync/math/rotate_towards.h"
+
+namespace rotsync::core {
+namespace {
+
+using math::angle_between;
+using math::from_axis_angle;
+using math::identity;
+using math::Quat;
+using math::Vec3;
+
+struct Frame {
+  Tick tick = 0;
+  Nanos time{0};
+  std::map<std::string, Quat> objects;
+  std::vector<std::string> removed;
+};
+
+class RecordingSink : public FrameSink {
+ public:
+  void begin(Tick tick, Nanos server_time) override {
+    frames.push_back(Frame{tick, server_time, {}, {}});
+  }
+  void object(std::string_view id, const glm::quat& q) override {
+    frames.back().objects[std::string(id)] = Quat(q);
+  }
+  void removed(std::string_view id) override {
+    frames.back().removed.emplace_back(id);
+  }
+  void end() override {}
+  const Frame& last() const { return frames.back(); }
+  std::vector<Frame> frames;
+};
+
+constexpr double kHz = 60;
+
+Quat about_y(double deg) { return *from_axis_angle(Vec3(0, 1, 0), deg * math::kPi / 180); }
+
+class RoomTest : public ::testing::Test {
+ protected:
+  Room room{"arena", kHz, Nanos(0)};
+  RecordingSink sink;
+  Tick next = 1;
+
+  const Frame& tick() {
+    room.run_tick(next, Nanos(static_cast<std::int64_t>(next) * 16'666'667), 0, sink);
+    ++next;
+    return sink.last();
+  }
+  void create(const std::string& id, double speed, Quat q = identity()) {
+    ASSERT_TRUE(room.create_object({id, q, speed, "", std::nullopt}).ok());
+  }
+  void target(const std::string& id, const Quat& q) {
+    ASSERT_TRUE(room.enqueue({id, AbsoluteTarget{q}}).ok());
+  }
+};
+
+TEST_F(RoomTest, CreateGetListDelete) {
+  create("b", 1.0);
+  ASSERT_TRUE(room.create_object({"a", about_y(30), 2.0, "alice", Vec3(1, 2, 3)}).ok());
+  const auto a = room.get_object("a");
+  ASSERT_TRUE(a.ok());
+  EXPECT_LT(angle_between(a->orientation, about_y(30)), 1e-7);
+  EXPECT_TRUE(a->at_target);
+  EXPECT_EQ(a->owner, "alice");
+  EXPECT_EQ(*a->position, Vec3(1, 2, 3));
+  EXPECT_FLOAT_EQ(static_cast<float>(a->max_speed_rad_per_s), 2.0f);
+  const auto list = room.list_objects("", 10);
+  ASSERT_EQ(list.size(), 2u);
+  EXPECT_EQ(list[0].id, "a");
+  EXPECT_EQ(list[1].id, "b");
+  EXPECT_EQ(room.list_objects("a", 10).size(), 1u);
+  EXPECT_EQ(room.list_objects("", 1).size(), 1u);
+  EXPECT_TRUE(room.delete_object("a").ok());
+  EXPECT_EQ(room.get_object("a").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(room.object_count(), 1u);
+}
+
+TEST_F(RoomTest, RejectedRequestsChangeNothing) {
+  create("a", 1.0);
+  const auto before = *room.get_object("a");
+  EXPECT_EQ(room.create_object({"a", identity(), 1.0, "", std::nullopt}).code(),
+            absl::StatusCode::kAlreadyExists);
+  EXPECT_EQ(room.create_object({"", identity(), 1.0, "", std::nullopt}).code(),
+            absl::StatusCode::kInvalidArgument);
+  const auto bad_speed = room.create_object({"c", identity(), -1.0, "", std::nullopt});
+  EXPECT_EQ(bad_speed.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(bad_speed.message().find("max_speed"), std::string::npos);
+  const auto bad_q = room.create_object({"c", math::quat_xyzw(1, 2, 3, 4), 1.0, "", std::nullopt});
+  EXPECT_EQ(bad_q.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(bad_q.message().find("orientation"), std::string::npos);
+  EXPECT_EQ(room.enqueue({"nobody", AbsoluteTarget{about_y(10)}}).code(),
+            absl::StatusCode::kNotFound);
+  EXPECT_EQ(room.delete_object("nobody").code(), absl::StatusCode::kNotFound);
+  // A batch with one unknown object queues nothing.
+  EXPECT_EQ(room.enqueue_all({{"a", AbsoluteTarget{about_y(90)}},
+                              {"nobody", AbsoluteTarget{about_y(10)}}})
+                .code(),
+            absl::StatusCode::kNotFound);
+  tick();
+  const auto after = *room.get_object("a");
+  EXPECT_EQ(after.orientation, before.orientation);
+  EXPECT_TRUE(after.at_target);
+  EXPECT_EQ(room.object_count(), 1u);
+}
+
+TEST_F(RoomTest, ObjectLimitIsResourceExhausted) {
+  Room small("small", kHz, Nanos(0), RoomLimits{2, 3});
+  ASSERT_TRUE(small.create_object({"a", identity(), 1, "", std::nullopt}).ok());
+  ASSERT_TRUE(small.create_object({"b", identity(), 1, "", std::nullopt}).ok());
+  EXPECT_EQ(small.create_object({"c", identity(), 1, "", std::nullopt}).code(),
+            absl::StatusCode::kResourceExhausted);
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(small.enqueue({"a", Snap{identity()}}).ok());
+  EXPECT_EQ(small.enqueue({"a", Snap{identity()}}).code(),
+            absl::StatusCode::kResourceExhausted);
+}
+
+// The target applies at the next tick; each tick moves at most
+// max_speed / tick_hz of 3D angle; arrival takes ceil(angle / step) ticks
+// and matches the double-precision rotate_towards trajectory.
+TEST_F(RoomTest, TurnsAtMostMaxSpeedPerTickAndArrives) {
+  const double speed = 2.0;  // rad/s
+  const double step = speed / kHz;
+  create("a", speed);
+  const Quat goal = about_y(100);
+  target("a", goal);
+  const auto expected = math::steps_to_arrive(angle_between(identity(), goal), step);
+  Quat previous = identity(), reference = identity();
+  for (std::uint64_t k = 1; k <= expected; ++k) {
+    const Frame& f = tick();
+    ASSERT_EQ(f.objects.count("a"), 1u) << k;
+    const Quat q = f.objects.at("a");
+    ASSERT_LE(angle_between(previous, q), step * (1 + 1e-6) + 1e-7) << k;
+    reference = math::rotate_towards(reference, goal, step);
+    ASSERT_LT(angle_between(q, reference), 1e-6) << k;
+    previous = q;
+  }
+  EXPECT_LT(angle_between(previous, goal), 1e-7);
+  const auto info = *room.get_object("a");
+  EXPECT_TRUE(info.at_target);
+  EXPECT_EQ(info.last_changed_tick, expected);
+  EXPECT_EQ(room.moving_count(), 0u);
+  // At rest it is in no frame and costs nothing.
+  EXPECT_TRUE(tick().objects.empty());
+}
+
+TEST_F(RoomTest, LastTargetInATickWins) {
+  create("a", 1.0);
+  target("a", about_y(90));
+  target("a", about_y(-45));
+  tick();
+  tick();
+  const auto info = *room.get_object("a");
+  EXPECT_LT(angle_between(info.target, about_y(-45)), 1e-7);
+  EXPECT_LT(angle_between(info.orientation, about_y(-2 / kHz * 180 / math::kPi)), 1e-6);
+}
+
+TEST_F(RoomTest, RelativeRotationsComposeInArrivalOrder) {
+  create("a", 100.0, about_y(90));
+  const Quat about_x = *from_axis_angle(Vec3(1, 0, 0), math::kPi / 2);
+  ASSERT_TRUE(room.enqueue({"a", RelativeTarget{about_x, RelativeFrame::kWorld}}).ok());
+  ASSERT_TRUE(room.enqueue({"a", RelativeTarget{about_x, RelativeFrame::kLocal}}).ok());
+  tick();
+  // world first: x * yaw90; then local: (x * yaw90) * x.
+  const Quat want = math::compose(about_x, math::compose(about_y(90), about_x));
+  EXPECT_LT(angle_between(room.get_object("a")->target, want), 1e-6);
+}
+
+TEST_F(RoomTest, SnapSetsOrientationAtOnce) {
+  create("a", 0.1);
+  target("a", about_y(170));
+  tick();
+  ASSERT_TRUE(room.enqueue({"a", Snap{about_y(-120)}}).ok());
+  const Frame& f = tick();
+  EXPECT_LT(angle_between(f.objects.at("a"), about_y(-120)), 1e-7);
+  EXPECT_TRUE(room.get_object("a")->at_target);
+  EXPECT_EQ(room.moving_count(), 0u);
+}
+
+TEST_F(RoomTest, SpeedChangeAppliesFromTheNextTick) {
+  create("a", 1.0);
+  target("a", about_y(90));
+  tick();
+  const Quat after_one = room.get_object("a")->orientation;
+  ASSERT_TRUE(room.enqueue({"a", SetSpeed{3.0}}).ok());
+  tick();
+  EXPECT_NEAR(angle_between(after_one, room.get_object("a")->orientation), 3.0 / kHz, 1e-6);
+  ASSERT_TRUE(room.enqueue({"a", SetSpeed{0.0}}).ok());
+  const Quat before_stop = room.get_object("a")->orientation;
+  EXPECT_TRUE(tick().objects.empty());
+  EXPECT_EQ(room.get_object("a")->orientation, before_stop);
+  EXPECT_FALSE(room.get_object("a")->at_target);
+}
+
+TEST_F(RoomTest, FramesCarryCreatedChangedAndRemovedOnly) {
+  create("still", 1.0);
+  create("mover", 1.0);
+  const Frame& first = tick();
+  EXPECT_EQ(first.objects.size(), 2u);  // both announced once
+  EXPECT_TRUE(tick().objects.empty());
+  target("mover", about_y(45));
+  const Frame& moving = tick();
+  EXPECT_EQ(moving.objects.size(), 1u);
+  EXPECT_EQ(moving.objects.count("mover"), 1u);
+  ASSERT_TRUE(room.delete_object("still").ok());
+  const Frame& gone = tick();
+  EXPECT_EQ(gone.removed, std::vector<std::string>{"still"});
+  EXPECT_EQ(gone.objects.count("still"), 0u);
+  EXPECT_EQ(gone.tick, next - 1);
+}
+
+TEST_F(RoomTest, DeletingAMovingObjectKeepsOthersTurning) {
+  for (int i = 0; i < 50; ++i) {
+    const std::string id = "o" + std::to_string(i);
+    create(id, 1.0 + i * 0.1);
+    target(id, about_y(10 + i));
+  }
+  tick();
+  for (int i = 0; i < 50; i += 3) ASSERT_TRUE(room.delete_object("o" + std::to_string(i)).ok());
+  for (int k = 0; k < 200; ++k) tick();
+  for (int i = 0; i < 50; ++i) {
+    const auto info = room.get_object("o" + std::to_string(i));
+    if (i % 3 == 0) {
+      EXPECT_FALSE(info.ok());
+    } else {
+      ASSERT_TRUE(info.ok());
+      EXPECT_TRUE(info->at_target) << i;
+      EXPECT_LT(angle_between(info->orientation, about_y(10 + i)), 1e-6) << i;
+    }
+  }
+}
+
+TEST_F(RoomTest, IdenticalInputsGiveIdenticalFrames) {
+  auto run = [](RecordingSink& out) {
+    Room r("r", kHz, Nanos(0));
+    std::mt19937_64 rng(99);
+    std::uniform_real_distribution<double> deg(-180, 180);
+    for (int i = 0; i < 20; ++i) {
+      (void)r.create_object({"o" + std::to_string(i), identity(), 1.5, "", std::nullopt});
+    }
+    for (Tick t = 1; t <= 300; ++t) {
+      if (t % 17 == 0) {
+        for (int i = 0; i < 20; i += 2) {
+          (void)r.enqueue({"o" + std::to_string(i), AbsoluteTarget{about_y(deg(rng))}});
+        }
+      }
+      r.run_tick(t, Nanos(0), 0, out);
+    }
+  };
+  RecordingSink a, b;
+  run(a);
+  run(b);
+  ASSERT_EQ(a.frames.size(), b.frames.size());
+  for (std::size_t i = 0; i < a.frames.size(); ++i) {
+    ASSERT_EQ(a.frames[i].objects, b.frames[i].objects) << i;
+  }
+}
+
+TEST_F(RoomTest, TicksOnTheScheduleWithASimulatedClock) {
+  SimulatedClock clock;
+  Room r("r", 50, clock.now());  // 20 ms
+  ASSERT_TRUE(r.create_object({"a", identity(), 1.0, "", std::nullopt}).ok());
+  ASSERT_TRUE(r.enqueue({"a", AbsoluteTarget{about_y(90)}}).ok());
+  RecordingSink out;
+  ASSERT_TRUE(r.tick_if_due(clock.now(), out).has_value());  // tick 0
+  clock.advance(std::chrono::milliseconds(19));
+  EXPECT_FALSE(r.tick_if_due(clock.now(), out).has_value());
+  clock.advance(std::chrono::milliseconds(1));
+  const auto t1 = r.tick_if_due(clock.now(), out);
+  ASSERT_TRUE(t1.has_value());
+  EXPECT_EQ(t1->tick, 1u);
+  EXPECT_EQ(out.last().time, std::chrono::milliseconds(20));
+  // A 70 ms stall: ticks 2 and 3 are skipped, tick 4 runs, one step only.
+  const Quat before = r.get_object("a")->orientation;
+  clock.advance(std::chrono::milliseconds(70));
+  const auto t4 = r.tick_if_due(clock.now(), out);
+  ASSERT_TRUE(t4.has_value());
+  EXPECT_EQ(t4->tick, 4u);
+  EXPECT_EQ(t4->missed, 2u);
+  EXPECT_NEAR(angle_between(before, r.get_object("a")->orientation), 1.0 / 50, 1e-6);
+}
+
+}  // namespace
+}  // namespace rotsync::core
