@@ -279,8 +279,10 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
   std::size_t changed = 0;
   for (const std::string& id : created_) {
     if (const auto slot = find(id)) {
-      const Object& o = objects_[*slot];
+      Object& o = objects_[*slot];
+      // Moving and snapped objects are announced below.
       if (o.turn < 0 && o.last_changed != tick) {
+        o.last_changed = tick;
         sink.object(o.id, o.orientation);
         ++changed;
       }
@@ -304,6 +306,13 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
     if (turns_.arrived(i)) erase_turn(turns_.key(i));
   }
   created_.clear();
+  for (std::string& id : removed_) {
+    removal_log_.push_back(Removal{tick, std::move(id)});
+  }
+  while (removal_log_.size() > limits_.removal_log) {
+    removal_log_horizon_ = removal_log_.front().tick;
+    removal_log_.pop_front();
+  }
   removed_.clear();
   last_tick_ = tick;
   return TickStats{tick, missed, applied, changed, turns_.size()};
@@ -313,6 +322,19 @@ std::optional<TickStats> Room::tick_if_due(Nanos now, FrameSink& sink) {
   const auto due = schedule_.poll(now);
   if (!due) return std::nullopt;
   return run_tick(due->tick, due->deadline, due->missed, sink);
+}
+
+bool Room::changes_since(Tick since, FrameSink& sink) const {
+  if (since < removal_log_horizon_) return false;
+  sink.begin(last_tick_, schedule_.deadline(last_tick_));
+  for (const Removal& r : removal_log_) {
+    if (r.tick > since) sink.removed(r.id);
+  }
+  for (const Object& o : objects_) {
+    if (o.last_changed > since) sink.object(o.id, o.orientation);
+  }
+  sink.end();
+  return true;
 }
 
 void Room::snapshot(FrameSink& sink) const {

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -73,6 +74,8 @@ class FrameSink {
 struct RoomLimits {
   std::uint32_t max_objects = 100'000;
   std::uint32_t max_pending_commands = 1'000'000;
+  // Deletions remembered for changes_since().
+  std::uint32_t removal_log = 4096;
 };
 
 struct TickStats {
@@ -132,6 +135,14 @@ class Room {
   // a new subscriber starts from).
   void snapshot(FrameSink& sink) const;
 
+  // What a subscriber whose last frame was tick `since` has missed, as one
+  // frame at the last tick: every object whose orientation changed (or that
+  // was created) after `since`, and every object deleted after it. Returns
+  // false, reporting nothing, when deletions that old are no longer
+  // remembered (limits.removal_log entries are kept): the subscriber then
+  // needs a snapshot. Cost: one pass over the room's objects.
+  bool changes_since(Tick since, FrameSink& sink) const;
+
  private:
   struct Object {
     std::string id;
@@ -167,6 +178,12 @@ class Room {
   std::vector<std::uint32_t> dirty_;     // slots touched by this tick's commands
   std::vector<std::string> created_;     // ids created since the last tick
   std::vector<std::string> removed_;     // ids deleted since the last tick
+  struct Removal {
+    Tick tick;  // the first tick whose frame carried it
+    std::string id;
+  };
+  std::deque<Removal> removal_log_;      // oldest first, bounded
+  Tick removal_log_horizon_ = 0;         // removals at or before it forgotten
 };
 
 }  // namespace rotsync::core

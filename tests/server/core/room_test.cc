@@ -219,6 +219,55 @@ TEST_F(RoomTest, FramesCarryCreatedChangedAndRemovedOnly) {
   EXPECT_EQ(gone.tick, next - 1);
 }
 
+// A subscriber that fell behind at tick `since` catches up with one frame:
+// the latest orientation of everything changed after it, and the deletions.
+TEST_F(RoomTest, ChangesSinceCoalescesWhatASubscriberMissed) {
+  create("a", 1.0);
+  create("b", 1.0);
+  create("c", 1.0);
+  tick();  // tick 1 announces a, b, c
+  const Tick since = next - 1;
+  target("a", about_y(60));
+  tick();
+  tick();
+  ASSERT_TRUE(room.delete_object("b").ok());
+  create("d", 1.0);
+  tick();
+  const Quat a_now = room.get_object("a")->orientation;
+  RecordingSink catchup;
+  ASSERT_TRUE(room.changes_since(since, catchup));
+  ASSERT_EQ(catchup.frames.size(), 1u);
+  const Frame& f = catchup.last();
+  EXPECT_EQ(f.tick, next - 1);
+  EXPECT_EQ(f.objects.size(), 2u);  // a (moved) and d (created); c unchanged
+  EXPECT_EQ(f.objects.at("a"), a_now);
+  EXPECT_EQ(f.objects.count("d"), 1u);
+  EXPECT_EQ(f.removed, std::vector<std::string>{"b"});
+  // Up to date: nothing.
+  RecordingSink none;
+  ASSERT_TRUE(room.changes_since(next - 1, none));
+  EXPECT_TRUE(none.last().objects.empty());
+  EXPECT_TRUE(none.last().removed.empty());
+}
+
+TEST_F(RoomTest, ChangesSinceRefusesWhenDeletionsAreForgotten) {
+  Room r("r", kHz, Nanos(0), RoomLimits{100, 100, 2});
+  RecordingSink out;
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(r.create_object({"o" + std::to_string(i), identity(), 1, "", std::nullopt}).ok());
+  }
+  r.run_tick(1, Nanos(0), 0, out);
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(r.delete_object("o" + std::to_string(i)).ok());
+    r.run_tick(static_cast<Tick>(2 + i), Nanos(0), 0, out);
+  }
+  RecordingSink catchup;
+  EXPECT_FALSE(r.changes_since(1, catchup));  // the deletion at tick 2 is gone
+  EXPECT_TRUE(catchup.frames.empty());
+  EXPECT_TRUE(r.changes_since(2, catchup));
+  EXPECT_EQ(catchup.last().removed, (std::vector<std::string>{"o1", "o2"}));
+}
+
 TEST_F(RoomTest, DeletingAMovingObjectKeepsOthersTurning) {
   for (int i = 0; i < 50; ++i) {
     const std::string id = "o" + std::to_string(i);
