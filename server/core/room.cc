@@ -315,13 +315,15 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
   }
   removed_.clear();
   last_tick_ = tick;
-  return TickStats{tick, missed, applied, changed, turns_.size()};
+  return TickStats{tick, Nanos(0), missed, applied, changed, turns_.size()};
 }
 
 std::optional<TickStats> Room::tick_if_due(Nanos now, FrameSink& sink) {
   const auto due = schedule_.poll(now);
   if (!due) return std::nullopt;
-  return run_tick(due->tick, due->deadline, due->missed, sink);
+  TickStats stats = run_tick(due->tick, due->deadline, due->missed, sink);
+  stats.lateness = due->lateness;
+  return stats;
 }
 
 bool Room::changes_since(Tick since, FrameSink& sink) const {

@@ -80,6 +80,7 @@ struct RoomLimits {
 
 struct TickStats {
   Tick tick;
+  Nanos lateness;            // start of the tick's work minus its deadline
   std::uint64_t missed;      // ticks skipped before this one (overrun)
   std::size_t commands;      // applied in this tick
   std::size_t changed;       // objects in the frame
