@@ -30,8 +30,8 @@ find_package(absl CONFIG REQUIRED)
 
 # Layers, lowest first; each may use only those above it in this list.
 add_subdirectory(math)    # orientation math: GLM only
-add_subdirectory(server)  # config (settings) and core (rooms, ticks): no gRPC
 add_subdirectory(proto)   # rotsync.v1 messages and gRPC stubs
+add_subdirectory(server)  # config, core (no gRPC), runtime, codec, metrics, grpc, rotsyncd
 add_subdirectory(cli)     # build/bin/rotsync
 
 if(ROTSYNC_BUILD_TESTS)

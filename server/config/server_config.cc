@@ -9,6 +9,13 @@ namespace {
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
+// The shortest text that reads back as `value` ("500", "0.5", "nan").
+std::string number(double value) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, value);
+  return ec == std::errc() ? std::string(buf, end) : std::to_string(value);
+}
+
 absl::Status out_of_range(const std::string& setting, const std::string& value,
                           const std::string& bounds) {
   return absl::InvalidArgumentError(setting + " is " + value + "; it must be " +
@@ -55,7 +62,7 @@ absl::Status check_host_port(const std::string& value, const std::string& settin
 absl::Status ServerConfig::validate() const {
   if (auto s = check_host_port(listen, "--listen", false); !s.ok()) return s;
   if (!std::isfinite(tick_hz) || tick_hz < kMinTickHz || tick_hz > kMaxTickHz) {
-    return out_of_range("--tick-hz", std::to_string(tick_hz), "from 1 to 240 (hertz)");
+    return out_of_range("--tick-hz", number(tick_hz), "from 1 to 240 (hertz)");
   }
   if (auto s = check_range<std::uint32_t>(max_rooms, 1, 1'000'000, "--max-rooms"); !s.ok()) return s;
   if (auto s = check_range<std::uint32_t>(max_objects_per_room, 1, 10'000'000,
@@ -91,6 +98,15 @@ absl::Status ServerConfig::validate() const {
                         "from 0 to 600000 (milliseconds)");
   }
   if (auto s = check_range<std::uint32_t>(tick_threads, 0, 256, "--tick-threads"); !s.ok()) return s;
+  if (demo_room.size() > max_id_bytes) {
+    return out_of_range("--demo-room", quoted(demo_room),
+                        "at most --max-id-bytes (" + std::to_string(max_id_bytes) + ") bytes");
+  }
+  for (const unsigned char c : demo_room) {
+    if (c < 0x20 || c == 0x7f) {
+      return absl::InvalidArgumentError("--demo-room must not contain control characters");
+    }
+  }
   return absl::OkStatus();
 }
 

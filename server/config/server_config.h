@@ -42,6 +42,8 @@ struct ServerConfig {
   std::chrono::milliseconds shutdown_grace{5000};
   // Tick threads (rooms are spread over them); 0 = one per core.
   std::uint32_t tick_threads = 1;
+  // A room of turning objects created at start (./scripts/run); empty: none.
+  std::string demo_room;
 
   // OK, or INVALID_ARGUMENT naming the first bad setting and its bounds.
   absl::Status validate() const;

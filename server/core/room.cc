@@ -212,6 +212,10 @@ void Room::apply(const Command& command) {
                        t.frame == RelativeFrame::kWorld
                            ? math::compose(o.target, t.rotation)
                            : math::compose(t.rotation, o.target));
+                   if (t.snap) {
+                     o.orientation = to_float(o.target);
+                     o.snapped = true;
+                   }
                  },
                  [&](const Snap& s) {
                    o.target = float_exact(s.orientation);

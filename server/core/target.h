@@ -30,6 +30,7 @@ enum class RelativeFrame {
 struct RelativeTarget {
   math::Quat rotation;  // unit
   RelativeFrame frame;
+  bool snap = false;  // also set the orientation to the new target at once
 };
 
 // Set the orientation (and the target) at once, with no rate limit.

@@ -21,14 +21,17 @@
 
 namespace rotsync::runtime {
 
-// What the service does with a room's frames. The tick thread calls sink()
-// with the hub's lock held and hands it the tick's frame; then, with the
-// lock released, publish() to send what it encoded. Implementations must
-// not block in either.
+// What the service does with a room's frames. For each tick the tick
+// thread, with the hub's lock held, calls sink() and hands it the tick's
+// frame, then after_tick() with the room (for what needs the room's state:
+// snapshots for new subscribers, catch-up frames for lagging ones); then,
+// with the lock released, publish() to send what it encoded.
+// Implementations must not block in any of them.
 class RoomPublisher {
  public:
   virtual ~RoomPublisher() = default;
   virtual core::FrameSink& sink() = 0;
+  virtual void after_tick(const core::Room& room) = 0;
   virtual void publish() = 0;
   // The room is being deleted: end every subscription.
   virtual void close() = 0;

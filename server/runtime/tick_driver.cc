@@ -1,18 +1,25 @@
 #include "server/runtime/tick_driver.h"
 
 #include <algorithm>
+#include <functional>
+#include <string>
 
 namespace rotsync::runtime {
 
 TickDriver::TickDriver(RoomRegistry& rooms, const core::Clock& clock,
-                       TickObserver* observer)
-    : rooms_(rooms), clock_(clock), observer_(observer) {}
+                       TickObserver* observer, TickShard shard)
+    : rooms_(rooms), clock_(clock), observer_(observer), shard_(shard) {}
 
 TickDriver::~TickDriver() { stop(); }
 
 std::optional<core::Nanos> TickDriver::run_due(core::Nanos now) {
   if (const auto v = rooms_.version(); v != rooms_version_) {
     hubs_ = rooms_.all();
+    if (shard_.count > 1) {
+      std::erase_if(hubs_, [this](const std::shared_ptr<RoomHub>& hub) {
+        return std::hash<std::string>{}(hub->room.id()) % shard_.count != shard_.index;
+      });
+    }
     rooms_version_ = v;
   }
   std::optional<core::Nanos> next;
@@ -25,7 +32,10 @@ std::optional<core::Nanos> TickDriver::run_due(core::Nanos now) {
       if (hub->publisher) {
         const core::Nanos started = clock_.now();
         stats = hub->room.tick_if_due(now, hub->publisher->sink());
-        if (stats) work = clock_.now() - started;
+        if (stats) {
+          hub->publisher->after_tick(hub->room);
+          work = clock_.now() - started;
+        }
       }
       deadline = hub->room.schedule().next_deadline();
     }

@@ -38,14 +38,23 @@ class TickObserver {
   virtual void on_tick(const TickReport& report) = 0;
 };
 
+// Which rooms a driver ticks: those whose id hashes to `index` of `count`
+// (rotsyncd --tick-threads runs one driver per shard).
+struct TickShard {
+  unsigned index = 0;
+  unsigned count = 1;
+};
+
 class TickDriver {
  public:
-  // The registry, clock and observer (may be null) outlive the driver.
-  TickDriver(RoomRegistry& rooms, const core::Clock& clock, TickObserver* observer);
+  // The registry, clock and observer (may be null; shared by every shard's
+  // thread, so it must be thread-safe) outlive the driver.
+  TickDriver(RoomRegistry& rooms, const core::Clock& clock, TickObserver* observer,
+             TickShard shard = {});
   ~TickDriver();  // stops the thread
 
-  // Runs every tick due at `now`. Returns the earliest next deadline of any
-  // room, or nothing when there are no rooms.
+  // Runs every tick due at `now` (of this shard's rooms). Returns the
+  // earliest next deadline of those rooms, or nothing when there are none.
   std::optional<core::Nanos> run_due(core::Nanos now);
 
   void start();
@@ -60,6 +69,7 @@ class TickDriver {
   RoomRegistry& rooms_;
   const core::Clock& clock_;
   TickObserver* observer_;
+  const TickShard shard_;
   std::uint64_t rooms_version_ = ~std::uint64_t{0};
   std::vector<std::shared_ptr<RoomHub>> hubs_;  // the tick thread's copy
 

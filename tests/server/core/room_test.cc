@@ -187,6 +187,15 @@ TEST_F(RoomTest, SnapSetsOrientationAtOnce) {
   EXPECT_EQ(room.moving_count(), 0u);
 }
 
+TEST_F(RoomTest, SnappedRelativeRotationSetsOrientationAtOnce) {
+  create("a", 0.1, about_y(30));
+  ASSERT_TRUE(room.enqueue({"a", RelativeTarget{about_y(60), RelativeFrame::kWorld, true}}).ok());
+  const Frame& f = tick();
+  EXPECT_LT(angle_between(f.objects.at("a"), about_y(90)), 1e-6);
+  EXPECT_TRUE(room.get_object("a")->at_target);
+  EXPECT_EQ(room.moving_count(), 0u);
+}
+
 TEST_F(RoomTest, SpeedChangeAppliesFromTheNextTick) {
   create("a", 1.0);
   target("a", about_y(90));

@@ -21,6 +21,7 @@ using std::chrono::milliseconds;
 class RecordingPublisher : public RoomPublisher, public core::FrameSink {
  public:
   core::FrameSink& sink() override { return *this; }
+  void after_tick(const core::Room& room) override { after_tick_ticks.push_back(room.last_tick()); }
   void begin(core::Tick tick, core::Nanos) override { current_tick = tick; objects = 0; }
   void object(std::string_view, const glm::quat&) override { ++objects; }
   void removed(std::string_view) override {}
@@ -39,6 +40,7 @@ class RecordingPublisher : public RoomPublisher, public core::FrameSink {
   std::condition_variable cv;
   std::vector<core::Tick> published;
   std::vector<int> object_counts;
+  std::vector<core::Tick> after_tick_ticks;  // tick thread only
   bool closed = false;
 };
 
@@ -97,6 +99,9 @@ TEST(TickDriver, RunsEachRoomOnItsOwnDeadlines) {
   EXPECT_EQ(fast.publisher->published,
             (std::vector<core::Tick>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10}));
   EXPECT_EQ(slow.publisher->published, (std::vector<core::Tick>{0, 1, 2}));
+  // after_tick() sees the room after each tick, before publish().
+  EXPECT_EQ(fast.publisher->after_tick_ticks, fast.publisher->published);
+  EXPECT_EQ(slow.publisher->after_tick_ticks, slow.publisher->published);
 }
 
 class CountingObserver : public TickObserver {
@@ -152,6 +157,30 @@ TEST(TickDriver, ThreadTicksOnTheSteadyClock) {
   for (std::size_t i = 1; i < room.publisher->object_counts.size(); ++i) {
     ASSERT_EQ(room.publisher->object_counts[i], 1) << i;
   }
+}
+
+}  // namespace
+}  // namespace rotsync::runtime
+
+namespace rotsync::runtime {
+namespace {
+
+TEST(TickDriver, ShardsSplitTheRoomsBetweenThem) {
+  RoomRegistry r(100);
+  core::SimulatedClock clock;
+  std::vector<Created> rooms;
+  for (int i = 0; i < 20; ++i) rooms.push_back(create(r, "room-" + std::to_string(i), 60, clock.now()));
+  TickDriver first(r, clock, nullptr, {0, 2});
+  TickDriver second(r, clock, nullptr, {1, 2});
+  first.run_due(clock.now());
+  int ticked_by_first = 0;
+  for (const Created& c : rooms) ticked_by_first += c.publisher->published.size() == 1 ? 1 : 0;
+  second.run_due(clock.now());
+  // Every room ticked exactly once, by one shard or the other, and both
+  // shards had some (20 ids over two shards).
+  for (const Created& c : rooms) EXPECT_EQ(c.publisher->published, (std::vector<core::Tick>{0}));
+  EXPECT_GT(ticked_by_first, 0);
+  EXPECT_LT(ticked_by_first, 20);
 }
 
 }  // namespace

@@ -1,0 +1,69 @@
+// FrameEncoder: a room's frame as the bytes every subscriber is sent.
+//
+// The room reports a tick's frame (or a snapshot, or a catch-up) to a
+// core::FrameSink; this sink turns it into one serialised
+// v1::SubscribeResponse. SubscribeResponse and SyncResponse are both
+// `Frame frame = 1`, so the same bytes are a valid SyncResponse: a frame is
+// serialised once per room, tick and kind of subscription, and the bytes
+// are shared by every stream that asked for the same thing.
+//
+// A subscription that names objects sees only those (in objects and
+// removed_object_ids); one that asks for Euler angles gets them, in
+// degrees, in its sequence. Objects appear in the order the room reports
+// them (the order of its storage, stable between ticks, not by id).
+//
+// Use: set_kind(), then the room calls begin() / object()... / removed()...
+// / end(); then bytes(). Reusable: begin() starts over (keeping capacity).
+// Thread-safety: none (the tick thread, under the room's lock).
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "rotsync/math/euler.h"
+#include "rotsync/v1/rotsync.pb.h"
+#include "server/codec/model_codec.h"
+#include "server/core/room.h"
+
+namespace rotsync::codec {
+
+class FrameEncoder final : public core::FrameSink {
+ public:
+  // `object_ids`: sorted and unique (SubscribeOptions), empty for all.
+  FrameEncoder(std::string room_id, std::vector<std::string> object_ids,
+               std::optional<math::EulerSequence> euler, WallClock clock);
+
+  // The kind of the next frame (DELTA unless told otherwise).
+  void set_kind(v1::FrameKind kind) noexcept { kind_ = kind; }
+
+  void begin(core::Tick tick, core::Nanos server_time) override;
+  void object(std::string_view id, const glm::quat& orientation) override;
+  void removed(std::string_view id) override;
+  void end() override;
+
+  // After end(): the serialised SubscribeResponse.
+  const std::string& bytes() const noexcept { return bytes_; }
+  core::Tick tick() const noexcept { return tick_; }
+  // Objects and removals in the last frame (after the filter).
+  std::size_t object_count() const noexcept { return objects_; }
+  std::size_t removed_count() const noexcept { return removed_; }
+  // Does this subscription see the object?
+  bool wants(std::string_view id) const;
+
+ private:
+  std::string room_id_;
+  std::vector<std::string> object_ids_;
+  std::optional<math::EulerSequence> euler_;
+  WallClock clock_;
+  v1::FrameKind kind_ = v1::FRAME_KIND_DELTA;
+  v1::SubscribeResponse message_;  // reused: its repeated fields keep capacity
+  std::string bytes_;
+  core::Tick tick_ = 0;
+  std::size_t objects_ = 0;
+  std::size_t removed_ = 0;
+};
+
+}  // namespace rotsync::codec

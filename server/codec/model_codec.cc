@@ -1,0 +1,193 @@
+#include "server/codec/model_codec.h"
+
+#include <absl/strings/escaping.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <string_view>
+
+#include "rotsync/math/validate.h"
+#include "server/codec/geometry_codec.h"
+#include "server/codec/ids.h"
+#include "server/codec/target_codec.h"
+#include "server/config/server_config.h"
+
+namespace rotsync::codec {
+namespace {
+
+constexpr std::size_t kDefaultPageSize = 100;
+constexpr std::uint32_t kMaxPageSize = 1000;
+constexpr std::string_view kPageTokenPrefix = "r1.";
+constexpr std::size_t kMaxQuotedToken = 64;
+
+absl::string_view absl_view(std::string_view s) {
+  return absl::string_view(s.data(), s.size());
+}
+
+absl::Status bad_page_token(std::string_view token) {
+  const bool cut = token.size() > kMaxQuotedToken;
+  // CHexEscape rather than the UTF-8-safe form: a cut may split a character,
+  // and a token is base64 anyway, so anything else is worth seeing as bytes.
+  std::string shown = absl::CHexEscape(
+      absl_view(cut ? token.substr(0, kMaxQuotedToken) : token));
+  std::string message = "not a token from this server: '" + shown + "'";
+  if (cut) message += "... (" + std::to_string(token.size()) + " bytes)";
+  return invalid_argument("page_token", message);
+}
+
+}  // namespace
+
+void to_timestamp(std::int64_t unix_nanos, google::protobuf::Timestamp* out) {
+  constexpr std::int64_t kNanosPerSecond = 1'000'000'000;
+  // Timestamp wants nanos in [0, 1e9) also before 1970: floor, not truncate.
+  std::int64_t seconds = unix_nanos / kNanosPerSecond;
+  std::int64_t nanos = unix_nanos % kNanosPerSecond;
+  if (nanos < 0) {
+    nanos += kNanosPerSecond;
+    --seconds;
+  }
+  out->set_seconds(seconds);
+  out->set_nanos(static_cast<std::int32_t>(nanos));
+}
+
+absl::StatusOr<double> parse_tick_hz(double requested, double default_hz) {
+  if (requested == 0) return default_hz;
+  if (!std::isfinite(requested) || requested < config::kMinTickHz ||
+      requested > config::kMaxTickHz) {
+    return invalid_argument(
+        "tick_hz", "must be from " + math::format_number(config::kMinTickHz) +
+                       " to " + math::format_number(config::kMaxTickHz) +
+                       " hertz (or 0 for the server's default), got " +
+                       math::format_number(requested));
+  }
+  return requested;
+}
+
+absl::StatusOr<core::ObjectSpec> parse_object_spec(
+    const v1::CreateObjectRequest& request, std::uint32_t max_id_bytes) {
+  core::ObjectSpec spec;
+  if (absl::Status s = check_id(request.object_id(), "object_id", max_id_bytes);
+      !s.ok()) {
+    return s;
+  }
+  spec.id = request.object_id();
+  if (request.has_orientation()) {
+    auto q = parse_quaternion(request.orientation(), "orientation");
+    if (!q.ok()) return q.status();
+    spec.orientation = *q;
+  }
+  auto speed =
+      parse_speed(request.max_speed_rad_per_s(), "max_speed_rad_per_s");
+  if (!speed.ok()) return speed.status();
+  spec.max_speed_rad_per_s = *speed;
+  if (absl::Status s = check_label(request.owner(), "owner", max_id_bytes);
+      !s.ok()) {
+    return s;
+  }
+  spec.owner = request.owner();
+  if (request.has_position()) {
+    auto p = parse_point(request.position(), "position");
+    if (!p.ok()) return p.status();
+    spec.position = *p;
+  }
+  return spec;
+}
+
+void to_proto(const core::ObjectInfo& info, v1::Object* out) {
+  out->Clear();
+  out->set_object_id(info.id);
+  to_proto(info.orientation, out->mutable_orientation());
+  to_proto(info.target, out->mutable_target());
+  out->set_at_target(info.at_target);
+  out->set_max_speed_rad_per_s(info.max_speed_rad_per_s);
+  out->set_owner(info.owner);
+  if (info.position.has_value())
+    to_proto(*info.position, out->mutable_position());
+  out->set_last_changed_tick(info.last_changed_tick);
+}
+
+void to_proto(const core::Room& room, std::int64_t create_unix_nanos,
+              v1::Room* out) {
+  out->Clear();
+  out->set_room_id(room.id());
+  out->set_tick_hz(room.tick_hz());
+  // RoomLimits::max_objects is a uint32, so the counts fit.
+  out->set_object_count(static_cast<std::uint32_t>(room.object_count()));
+  out->set_moving_count(static_cast<std::uint32_t>(room.moving_count()));
+  out->set_last_tick(room.last_tick());
+  out->set_missed_ticks(room.schedule().missed_total());
+  to_timestamp(create_unix_nanos, out->mutable_create_time());
+}
+
+absl::StatusOr<std::size_t> parse_page_size(std::uint32_t page_size) {
+  if (page_size == 0) return kDefaultPageSize;
+  if (page_size > kMaxPageSize) {
+    return invalid_argument("page_size",
+                            "must be at most " + std::to_string(kMaxPageSize) +
+                                ", got " + std::to_string(page_size));
+  }
+  return static_cast<std::size_t>(page_size);
+}
+
+std::string make_page_token(std::string_view last_id) {
+  return std::string(kPageTokenPrefix) +
+         absl::WebSafeBase64Escape(absl_view(last_id));
+}
+
+absl::StatusOr<std::string> parse_page_token(std::string_view token) {
+  if (token.empty()) return std::string();
+  if (!token.starts_with(kPageTokenPrefix)) return bad_page_token(token);
+  const std::string_view payload = token.substr(kPageTokenPrefix.size());
+  std::string id;
+  if (payload.empty() ||
+      !absl::WebSafeBase64Unescape(absl_view(payload), &id) || id.empty()) {
+    return bad_page_token(token);
+  }
+  // The decoder also takes padding, stray whitespace and unused low bits;
+  // only the one encoding this server writes is its token.
+  if (absl::WebSafeBase64Escape(id) != payload) return bad_page_token(token);
+  return id;
+}
+
+absl::StatusOr<SubscribeOptions> parse_subscribe(
+    const v1::SubscribeRequest& request, std::uint32_t max_id_bytes,
+    std::size_t max_object_ids, const FieldPath& field) {
+  SubscribeOptions out;
+  if (absl::Status s =
+          check_id(request.room_id(), field.child("room_id"), max_id_bytes);
+      !s.ok()) {
+    return s;
+  }
+  out.room_id = request.room_id();
+
+  const FieldPath ids = field.child("object_ids");
+  const auto count = static_cast<std::size_t>(request.object_ids_size());
+  if (count > max_object_ids) {
+    return invalid_argument(ids, "has " + std::to_string(count) +
+                                     " ids; the maximum is " +
+                                     std::to_string(max_object_ids));
+  }
+  out.object_ids.reserve(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::string& id = request.object_ids(static_cast<int>(i));
+    if (absl::Status s = check_id(id, ids.index(i), max_id_bytes); !s.ok()) {
+      return s;
+    }
+    out.object_ids.push_back(id);
+  }
+  std::sort(out.object_ids.begin(), out.object_ids.end());
+  out.object_ids.erase(
+      std::unique(out.object_ids.begin(), out.object_ids.end()),
+      out.object_ids.end());
+
+  if (!request.euler_sequence().empty()) {
+    auto sequence = parse_euler_sequence(request.euler_sequence(),
+                                         field.child("euler_sequence"));
+    if (!sequence.ok()) return sequence.status();
+    out.euler = *sequence;
+  }
+  return out;
+}
+
+}  // namespace rotsync::codec

@@ -1,0 +1,157 @@
+#include "server/grpc/frame_stream.h"
+
+#include <utility>
+
+#include "server/metrics/metrics.h"
+
+namespace rotsync::grpc_service {
+
+FrameStream::FrameStream(Writer* writer, std::size_t max_queued, metrics::Metrics* metrics)
+    : writer_(writer), max_queued_(max_queued), metrics_(metrics) {}
+
+bool FrameStream::waiting_for_snapshot() const {
+  std::lock_guard lock(mu_);
+  return !queue_ && !finish_status_;
+}
+
+std::optional<core::Tick> FrameStream::catch_up_since() const {
+  std::lock_guard lock(mu_);
+  if (!queue_ || finish_status_ || write_in_flight_ || !queue_->needs_catch_up()) {
+    return std::nullopt;
+  }
+  return queue_->covered_through();
+}
+
+void FrameStream::start(core::Tick tick, const ::grpc::ByteBuffer& snapshot) {
+  {
+    std::lock_guard lock(mu_);
+    if (queue_ || finish_status_) return;
+    queue_.emplace(max_queued_, tick);  // the snapshot is its first write
+    write_in_flight_ = true;
+  }
+  write(snapshot, FrameType::kSnapshot);
+}
+
+void FrameStream::offer(core::Tick prev_tick, core::Tick tick, const ::grpc::ByteBuffer& frame) {
+  std::optional<::grpc::ByteBuffer> now;
+  {
+    std::lock_guard lock(mu_);
+    if (!queue_ || finish_status_) return;
+    now = queue_->offer({prev_tick, tick, frame});
+    if (now) write_in_flight_ = true;
+  }
+  if (now) write(*now, FrameType::kDelta);
+}
+
+void FrameStream::offer_catch_up(core::Tick tick, const ::grpc::ByteBuffer& frame,
+                                 FrameType type) {
+  std::optional<::grpc::ByteBuffer> now;
+  {
+    std::lock_guard lock(mu_);
+    if (!queue_ || finish_status_ || !queue_->needs_catch_up()) return;
+    now = queue_->offer_catch_up({queue_->covered_through(), tick, frame});
+    if (now) write_in_flight_ = true;
+  }
+  if (now) write(*now, type);
+}
+
+void FrameStream::on_write_done(bool ok) {
+  std::optional<::grpc::ByteBuffer> next;
+  std::optional<::grpc::Status> finish_now;
+  {
+    std::lock_guard lock(mu_);
+    write_in_flight_ = false;
+    if (!ok && !finish_status_) {
+      // The peer is gone or the call was cancelled; OnCancel follows, but
+      // nothing more can be written either way.
+      finish_status_ = ::grpc::Status(::grpc::StatusCode::CANCELLED, "stream write failed");
+    }
+    if (!finish_status_) {
+      next = queue_->write_done();
+      if (next) write_in_flight_ = true;
+    } else {
+      finish_now = take_finish_locked();
+    }
+  }
+  // A frame queued behind the one just written keeps its kind's count at
+  // write start; queued frames are always deltas (catch-ups are written at
+  // once, when the stream is drained).
+  if (next) write(*next, FrameType::kDelta);
+  if (finish_now) finish(*finish_now);
+}
+
+void FrameStream::request_finish(const ::grpc::Status& status) {
+  std::optional<::grpc::Status> finish_now;
+  {
+    std::lock_guard lock(mu_);
+    if (finish_status_) return;
+    finish_status_ = status;
+    finish_now = take_finish_locked();
+  }
+  if (finish_now) finish(*finish_now);
+}
+
+bool FrameStream::begin_op() {
+  std::lock_guard lock(mu_);
+  if (finish_status_) return false;
+  ++starting_ops_;
+  return true;
+}
+
+void FrameStream::end_op() {
+  std::optional<::grpc::Status> finish_now;
+  {
+    std::lock_guard lock(mu_);
+    --starting_ops_;
+    if (finish_status_) finish_now = take_finish_locked();
+  }
+  if (finish_now) finish(*finish_now);
+}
+
+bool FrameStream::finishing() const {
+  std::lock_guard lock(mu_);
+  return finish_status_.has_value();
+}
+
+void FrameStream::detach() {
+  std::lock_guard lock(mu_);
+  writer_ = nullptr;
+  finished_ = true;
+  if (!finish_status_) finish_status_ = ::grpc::Status::CANCELLED;
+}
+
+std::uint64_t FrameStream::frames_dropped() const {
+  std::lock_guard lock(mu_);
+  return queue_ ? queue_->dropped() : 0;
+}
+
+std::uint64_t FrameStream::catch_ups() const {
+  std::lock_guard lock(mu_);
+  return queue_ ? queue_->coalesced() : 0;
+}
+
+std::optional<::grpc::Status> FrameStream::take_finish_locked() {
+  if (finished_ || write_in_flight_ || starting_ops_ > 0 || writer_ == nullptr) {
+    return std::nullopt;
+  }
+  finished_ = true;
+  return finish_status_;
+}
+
+void FrameStream::write(const ::grpc::ByteBuffer& bytes, FrameType type) {
+  if (metrics_) {
+    const std::size_t size = bytes.Length();
+    if (type == FrameType::kSnapshot) {
+      metrics_->snapshot_sent(size);
+    } else {
+      metrics_->frame_sent(size, type == FrameType::kCoalesced);
+    }
+  }
+  // writer_ cannot be detached here: OnDone needs Finish, and Finish waits
+  // for this write (write_in_flight_ is set).
+  writer_->start_write(bytes);
+}
+
+void FrameStream::finish(const ::grpc::Status& status) { writer_->finish(status); }
+
+}  // namespace rotsync::grpc_service

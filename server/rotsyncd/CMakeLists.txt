@@ -1,0 +1,34 @@
+# rotsyncd: the server executable and the libraries its main() wires.
+#
+#   rotsyncd_config   flags, environment and config file -> ServerConfig
+#                     (settings table, --help, --print-config)
+#   rotsyncd_logging  the "rotsyncd" spdlog logger, human or JSON lines
+find_package(nlohmann_json 3.11 CONFIG REQUIRED)
+find_package(spdlog CONFIG REQUIRED)
+
+add_library(rotsyncd_config
+  flags.cc
+  settings.cc)
+target_include_directories(rotsyncd_config PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_compile_features(rotsyncd_config PUBLIC cxx_std_20)
+target_link_libraries(rotsyncd_config
+  PUBLIC rotsync::config
+  PRIVATE nlohmann_json::nlohmann_json)
+rotsync_warnings(rotsyncd_config)
+
+add_library(rotsyncd_logging
+  logging.cc)
+target_include_directories(rotsyncd_logging PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_compile_features(rotsyncd_logging PUBLIC cxx_std_20)
+target_link_libraries(rotsyncd_logging PUBLIC spdlog::spdlog rotsync::config)
+rotsync_warnings(rotsyncd_logging)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
+  find_package(gRPC CONFIG REQUIRED)
+  add_executable(rotsyncd main.cc demo_room.cc)
+  target_link_libraries(rotsyncd PRIVATE rotsyncd_config rotsyncd_logging rotsync::grpc_service
+    rotsync::metrics gRPC::grpc++_reflection nlohmann_json::nlohmann_json)
+  rotsync_warnings(rotsyncd)
+endif()

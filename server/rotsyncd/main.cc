@@ -1,0 +1,183 @@
+// rotsyncd: the rotsync server. main() only wires the parts together:
+// settings (flags.h) -> logging -> rooms, tick thread, metrics -> gRPC
+// server -> wait for SIGTERM/SIGINT -> orderly shutdown.
+//
+// Ready contract (for scripts and tests): once serving, rotsyncd prints one
+// JSON line on stdout, {"event":"ready","listen":"127.0.0.1:50051",
+// "metrics_listen":"127.0.0.1:9464","pid":1234}, with the ports actually
+// bound (so port 0 works). Logs go to stderr.
+//
+// Shutdown: on SIGTERM or SIGINT health turns NOT_SERVING, new calls get
+// UNAVAILABLE, every open stream ends with UNAVAILABLE, and the gRPC server
+// is given --shutdown-grace-ms to finish what is in flight before calls are
+// cancelled. Exit status 0 then; 1 when the server could not start; 2 for a
+// bad setting.
+#include <algorithm>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include "server/grpc/service.h"
+#include "server/metrics/metrics.h"
+#include "server/rotsyncd/demo_room.h"
+#include "server/rotsyncd/flags.h"
+#include "server/rotsyncd/logging.h"
+#include "server/runtime/room_registry.h"
+#include "server/runtime/steady_clock.h"
+#include "server/runtime/tick_driver.h"
+
+namespace {
+
+using rotsync::rotsyncd::kExitFailure;
+using rotsync::rotsyncd::kExitOk;
+
+constexpr const char* kServiceName = "rotsync.v1.RotsyncService";
+
+// host:port with the port replaced by the one actually bound.
+std::string with_port(const std::string& address, int port) {
+  return address.substr(0, address.rfind(':')) + ":" + std::to_string(port);
+}
+
+rotsync::codec::WallClock wall_clock(const rotsync::core::Clock& steady) {
+  const auto unix_now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::system_clock::now().time_since_epoch());
+  return {unix_now.count() - steady.now().count()};
+}
+
+rotsync::metrics::StateTotals totals(const rotsync::runtime::RoomRegistry& rooms) {
+  rotsync::metrics::StateTotals t;
+  for (const auto& hub : rooms.all()) {
+    std::lock_guard lock(hub->mu);
+    ++t.rooms;
+    t.objects += hub->room.object_count();
+    t.moving += hub->room.moving_count();
+  }
+  return t;
+}
+
+int serve(const rotsync::config::ServerConfig& config, const sigset_t& stop_signals) {
+  rotsync::runtime::SteadyClock clock;
+  rotsync::runtime::RoomRegistry rooms(config.max_rooms);
+  rotsync::metrics::Metrics metrics;
+  metrics.set_state_source([&rooms] { return totals(rooms); });
+  // Rooms are spread over the tick threads by a hash of their ids.
+  const unsigned shards =
+      config.tick_threads > 0 ? config.tick_threads : std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::unique_ptr<rotsync::runtime::TickDriver>> drivers;
+  for (unsigned i = 0; i < shards; ++i) {
+    drivers.push_back(std::make_unique<rotsync::runtime::TickDriver>(
+        rooms, clock, &metrics, rotsync::runtime::TickShard{i, shards}));
+  }
+  auto wake_drivers = [&drivers] {
+    for (auto& d : drivers) d->wake();
+  };
+  rotsync::grpc_service::Service service(
+      {config, rooms, clock, wall_clock(clock), &metrics, wake_drivers});
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(config.listen, grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(service.grpc_service());
+  builder.SetMaxReceiveMessageSize(static_cast<int>(config.max_message_bytes));
+  builder.SetMaxSendMessageSize(-1);  // a big room's snapshot may exceed 4 MiB
+  // Find dead peers of idle streams; let clients ping as often as gRPC's
+  // defaults do.
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, 60'000);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 20'000);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 10'000);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || port == 0) {
+    spdlog::critical("cannot listen on {} (--listen): address in use or not local",
+                     config.listen);
+    return kExitFailure;
+  }
+
+  std::unique_ptr<rotsync::metrics::MetricsServer> metrics_server;
+  std::string metrics_address;
+  if (!config.metrics_listen.empty()) {
+    auto started = rotsync::metrics::MetricsServer::start(config.metrics_listen, metrics);
+    if (!started.ok()) {
+      spdlog::critical("cannot serve metrics on {} (--metrics-listen): {}",
+                       config.metrics_listen, std::string(started.status().message()));
+      server->Shutdown();
+      return kExitFailure;
+    }
+    metrics_server = std::move(*started);
+    metrics_address = with_port(config.metrics_listen, metrics_server->port());
+  }
+
+  for (auto& d : drivers) d->start();
+  std::unique_ptr<rotsync::rotsyncd::DemoRoom> demo;
+  if (!config.demo_room.empty()) {
+    auto created = rotsync::rotsyncd::DemoRoom::start(config, rooms, clock, wall_clock(clock),
+                                                      wake_drivers);
+    if (!created.ok()) {
+      spdlog::critical("cannot create the demo room (--demo-room): {}",
+                       std::string(created.status().message()));
+      for (auto& d : drivers) d->stop();
+      server->Shutdown();
+      return kExitFailure;
+    }
+    demo = std::move(*created);
+  }
+  auto* health = server->GetHealthCheckService();
+  health->SetServingStatus(kServiceName, true);
+
+  const std::string listen_address = with_port(config.listen, port);
+  spdlog::info("serving rotsync.v1 on {} (tick {} Hz default), metrics on {}", listen_address,
+               config.tick_hz, metrics_address.empty() ? "off" : metrics_address);
+  nlohmann::json ready = {{"event", "ready"},
+                          {"listen", listen_address},
+                          {"metrics_listen", metrics_address},
+                          {"pid", static_cast<long>(getpid())}};
+  std::cout << ready.dump() << std::endl;  // flushed: scripts wait for it
+
+  int signal_number = 0;
+  sigwait(&stop_signals, &signal_number);
+  spdlog::info("{} received: shutting down (grace {} ms, {} open streams)",
+               signal_number == SIGINT ? "SIGINT" : "SIGTERM", config.shutdown_grace.count(),
+               service.open_streams());
+
+  health->SetServingStatus(false);
+  demo.reset();
+  service.begin_shutdown();
+  server->Shutdown(std::chrono::system_clock::now() + config.shutdown_grace);
+  for (auto& d : drivers) d->stop();
+  metrics_server.reset();
+  spdlog::info("stopped");
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Before any thread starts (gRPC's, the tick thread), so that every thread
+  // inherits the mask and the signals reach only sigwait() in serve().
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  auto parsed = rotsync::rotsyncd::parse_flags(argc, argv, std::cout, std::cerr);
+  if (!parsed.config) return parsed.exit_code;
+  const rotsync::config::ServerConfig& config = *parsed.config;
+
+  spdlog::set_default_logger(rotsync::rotsyncd::make_logger(config));
+  if (!parsed.config_file.empty()) spdlog::info("settings read from {}", parsed.config_file);
+  return serve(config, stop_signals);
+}

@@ -1,0 +1,263 @@
+#include "server/codec/frame_encoder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "rotsync/math/euler.h"
+#include "rotsync/math/quaternion.h"
+#include "rotsync/math/validate.h"
+#include "test_util.h"
+
+namespace rotsync::codec {
+namespace {
+
+using testing::quat_near;
+
+const float kHf = static_cast<float>(std::sqrt(0.5));
+
+// GLM's constructor takes w first.
+glm::quat about_y_90() { return glm::quat(kHf, 0, kHf, 0); }
+glm::quat about_x_90() { return glm::quat(kHf, kHf, 0, 0); }
+
+v1::SubscribeResponse decode(const FrameEncoder& e) {
+  v1::SubscribeResponse r;
+  EXPECT_TRUE(r.ParseFromString(e.bytes()));
+  return r;
+}
+
+std::vector<std::string> ids_of(const v1::Frame& f) {
+  std::vector<std::string> out;
+  for (const auto& o : f.objects()) out.push_back(o.object_id());
+  return out;
+}
+
+std::vector<std::string> removed_of(const v1::Frame& f) {
+  return {f.removed_object_ids().begin(), f.removed_object_ids().end()};
+}
+
+TEST(FrameEncoder, EncodesAFrame) {
+  FrameEncoder e("lobby", {}, std::nullopt, WallClock{1'700'000'000'000'000'000});
+  e.begin(5, core::Nanos(2'500'000'001));
+  e.object("a", about_y_90());
+  e.object("b", glm::quat(1, 0, 0, 0));
+  e.removed("gone");
+  e.end();
+  EXPECT_EQ(e.tick(), 5u);
+  EXPECT_EQ(e.object_count(), 2u);
+  EXPECT_EQ(e.removed_count(), 1u);
+
+  const v1::SubscribeResponse r = decode(e);
+  const v1::Frame& f = r.frame();
+  EXPECT_EQ(f.room_id(), "lobby");
+  EXPECT_EQ(f.tick(), 5u);
+  EXPECT_EQ(f.server_time().seconds(), 1'700'000'002);
+  EXPECT_EQ(f.server_time().nanos(), 500'000'001);
+  EXPECT_EQ(f.kind(), v1::FRAME_KIND_DELTA);  // the default
+  EXPECT_EQ(ids_of(f), (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(removed_of(f), (std::vector<std::string>{"gone"}));
+  // Float for float, in x, y, z, w.
+  const v1::Quaternion& q = f.objects(0).orientation();
+  EXPECT_EQ(q.x(), 0.0f);
+  EXPECT_EQ(q.y(), kHf);
+  EXPECT_EQ(q.z(), 0.0f);
+  EXPECT_EQ(q.w(), kHf);
+  EXPECT_EQ(f.objects(1).orientation().w(), 1.0f);
+  EXPECT_FALSE(f.objects(0).has_euler());
+}
+
+TEST(FrameEncoder, BytesAreAlsoASyncResponse) {
+  FrameEncoder e("r", {}, math::EulerSequence::parse("YXZ").value(), WallClock{});
+  e.set_kind(v1::FRAME_KIND_SNAPSHOT);
+  e.begin(9, core::Nanos(123));
+  e.object("a", about_x_90());
+  e.object("\xC3\xA9t\xC3\xA9", about_y_90());
+  e.removed("x");
+  e.end();
+
+  const v1::SubscribeResponse sub = decode(e);
+  v1::SyncResponse sync;
+  ASSERT_TRUE(sync.ParseFromString(e.bytes()));
+  ASSERT_TRUE(sync.has_frame());
+  EXPECT_EQ(sync.frame().SerializeAsString(), sub.frame().SerializeAsString());
+  EXPECT_EQ(sync.SerializeAsString(), e.bytes());
+  EXPECT_EQ(sync.frame().objects_size(), 2);
+  EXPECT_EQ(sync.frame().kind(), v1::FRAME_KIND_SNAPSHOT);
+  EXPECT_TRUE(sync.frame().objects(1).has_euler());
+}
+
+TEST(FrameEncoder, KindIsStickyUntilSetAgain) {
+  FrameEncoder e("r", {}, std::nullopt, WallClock{});
+  const auto frame_kind = [&](core::Tick t) {
+    e.begin(t, core::Nanos(0));
+    e.end();
+    return decode(e).frame().kind();
+  };
+  EXPECT_EQ(frame_kind(1), v1::FRAME_KIND_DELTA);
+  e.set_kind(v1::FRAME_KIND_SNAPSHOT);
+  EXPECT_EQ(frame_kind(2), v1::FRAME_KIND_SNAPSHOT);
+  EXPECT_EQ(frame_kind(3), v1::FRAME_KIND_SNAPSHOT);
+  e.set_kind(v1::FRAME_KIND_COALESCED);
+  EXPECT_EQ(frame_kind(4), v1::FRAME_KIND_COALESCED);
+  e.set_kind(v1::FRAME_KIND_DELTA);
+  EXPECT_EQ(frame_kind(5), v1::FRAME_KIND_DELTA);
+}
+
+TEST(FrameEncoder, ReuseLeavesNothingOfThePreviousFrame) {
+  FrameEncoder reused("r", {}, math::EulerSequence::parse("xyz").value(),
+                      WallClock{10});
+  reused.begin(1, core::Nanos(1));
+  for (int i = 0; i < 50; ++i) reused.object("object-" + std::to_string(i), about_y_90());
+  for (int i = 0; i < 20; ++i) reused.removed("removed-" + std::to_string(i));
+  reused.end();
+
+  const auto second = [](FrameEncoder& e) {
+    e.begin(2, core::Nanos(2));
+    e.object("z", about_x_90());
+    e.end();
+  };
+  second(reused);
+  FrameEncoder fresh("r", {}, math::EulerSequence::parse("xyz").value(), WallClock{10});
+  second(fresh);
+  EXPECT_EQ(reused.bytes(), fresh.bytes());
+  EXPECT_EQ(reused.object_count(), 1u);
+  EXPECT_EQ(reused.removed_count(), 0u);
+
+  // An empty frame is still a frame: room, tick, time and kind.
+  reused.begin(3, core::Nanos(3));
+  reused.end();
+  const v1::Frame f = decode(reused).frame();
+  EXPECT_EQ(f.room_id(), "r");
+  EXPECT_EQ(f.tick(), 3u);
+  EXPECT_EQ(f.server_time().nanos(), 13);
+  EXPECT_EQ(f.objects_size(), 0);
+  EXPECT_EQ(f.removed_object_ids_size(), 0);
+}
+
+TEST(FrameEncoder, FilterKeepsOnlyTheNamedObjects) {
+  FrameEncoder e("r", {"b", "d", "\xC3\xA9"}, std::nullopt, WallClock{});
+  EXPECT_TRUE(e.wants("b"));
+  EXPECT_TRUE(e.wants("d"));
+  EXPECT_TRUE(e.wants("\xC3\xA9"));
+  EXPECT_FALSE(e.wants("a"));
+  EXPECT_FALSE(e.wants("bb"));
+  EXPECT_FALSE(e.wants(""));
+  EXPECT_FALSE(e.wants("\xC3"));
+
+  e.begin(1, core::Nanos(0));
+  for (const char* id : {"d", "a", "b", "c", "\xC3\xA9", "bb"}) e.object(id, about_y_90());
+  for (const char* id : {"e", "b", "a"}) e.removed(id);
+  e.end();
+  const v1::Frame f = decode(e).frame();
+  // In the order reported, not sorted.
+  EXPECT_EQ(ids_of(f), (std::vector<std::string>{"d", "b", "\xC3\xA9"}));
+  EXPECT_EQ(removed_of(f), (std::vector<std::string>{"b"}));
+  EXPECT_EQ(e.object_count(), 3u);
+  EXPECT_EQ(e.removed_count(), 1u);
+}
+
+TEST(FrameEncoder, NoFilterWantsEverything) {
+  FrameEncoder e("r", {}, std::nullopt, WallClock{});
+  EXPECT_TRUE(e.wants("anything"));
+  EXPECT_TRUE(e.wants(""));
+}
+
+TEST(FrameEncoder, EulerAnglesInDegrees) {
+  const auto yxz = math::EulerSequence::parse("YXZ").value();
+  FrameEncoder e("r", {}, yxz, WallClock{});
+  const glm::quat tilted = glm::normalize(glm::quat(0.9f, 0.1f, 0.3f, -0.2f));
+  e.begin(1, core::Nanos(0));
+  e.object("yaw", about_y_90());
+  e.object("pitch", about_x_90());  // YXZ's middle axis at 90: gimbal lock
+  e.object("tilted", tilted);
+  e.end();
+  const v1::Frame f = decode(e).frame();
+  ASSERT_EQ(f.objects_size(), 3);
+
+  const v1::EulerAngles& yaw = f.objects(0).euler();
+  EXPECT_EQ(yaw.sequence(), "YXZ");
+  EXPECT_EQ(yaw.unit(), v1::ANGLE_UNIT_DEGREES);
+  EXPECT_NEAR(yaw.first(), 90, 1e-5);
+  EXPECT_NEAR(yaw.second(), 0, 1e-5);
+  EXPECT_NEAR(yaw.third(), 0, 1e-5);
+  EXPECT_FALSE(yaw.gimbal_lock());
+
+  const v1::EulerAngles& pitch = f.objects(1).euler();
+  EXPECT_NEAR(pitch.second(), 90, 1e-4);
+  EXPECT_TRUE(pitch.gimbal_lock());
+  EXPECT_EQ(pitch.third(), 0);
+
+  // The same numbers as the math library gives for the float orientation,
+  // and they turn back into it.
+  const math::EulerAngles want =
+      math::to_euler(math::Quat(tilted), yxz, math::AngleUnit::kDegrees);
+  const v1::EulerAngles& got = f.objects(2).euler();
+  EXPECT_EQ(got.first(), want.angles[0]);
+  EXPECT_EQ(got.second(), want.angles[1]);
+  EXPECT_EQ(got.third(), want.angles[2]);
+  EXPECT_FALSE(got.gimbal_lock());
+  const auto back = math::from_euler(
+      yxz, math::Vec3(got.first(), got.second(), got.third()), math::AngleUnit::kDegrees);
+  ASSERT_TRUE(back.ok());
+  EXPECT_TRUE(quat_near(*back, math::canonical(math::Quat(tilted)), 1e-6));
+}
+
+TEST(FrameEncoder, EulerNamesTheSequenceAsAsked) {
+  FrameEncoder e("r", {}, math::EulerSequence::parse("zxz").value(), WallClock{});
+  e.begin(1, core::Nanos(0));
+  e.object("a", about_x_90());
+  e.end();
+  const v1::SubscribeResponse r = decode(e);
+  const v1::EulerAngles& a = r.frame().objects(0).euler();
+  EXPECT_EQ(a.sequence(), "zxz");
+  // Extrinsic zxz of a quarter turn about X: (0, 90, 0).
+  EXPECT_NEAR(a.first(), 0, 1e-5);
+  EXPECT_NEAR(a.second(), 90, 1e-5);
+  EXPECT_NEAR(a.third(), 0, 1e-5);
+}
+
+TEST(FrameEncoder, EncodesWhatTheRoomReports) {
+  core::Room room("arena", 10, core::Nanos(1'000));
+  ASSERT_TRUE(room.create_object({"a", math::identity(), 1.0, "", std::nullopt}).ok());
+  ASSERT_TRUE(room.create_object({"b", math::identity(), 1.0, "", std::nullopt}).ok());
+  ASSERT_TRUE(room.create_object({"c", math::identity(), 1.0, "", std::nullopt}).ok());
+  ASSERT_TRUE(room.enqueue({"b", core::Snap{math::quat_xyzw(0, std::sqrt(0.5), 0,
+                                                            std::sqrt(0.5))}}).ok());
+
+  FrameEncoder all("arena", {}, std::nullopt, WallClock{5'000});
+  FrameEncoder only_b("arena", {"b"}, std::nullopt, WallClock{5'000});
+  room.run_tick(1, core::Nanos(100'001'000), 0, all);
+  // The same tick to the second encoder: snapshot of the state after it.
+  only_b.set_kind(v1::FRAME_KIND_SNAPSHOT);
+  room.snapshot(only_b);
+
+  const v1::Frame f = decode(all).frame();
+  EXPECT_EQ(f.tick(), 1u);
+  EXPECT_EQ(f.server_time().nanos(), 100'006'000);
+  std::vector<std::string> ids = ids_of(f);
+  std::sort(ids.begin(), ids.end());
+  EXPECT_EQ(ids, (std::vector<std::string>{"a", "b", "c"}));  // all created
+
+  const v1::Frame s = decode(only_b).frame();
+  EXPECT_EQ(s.kind(), v1::FRAME_KIND_SNAPSHOT);
+  ASSERT_EQ(ids_of(s), (std::vector<std::string>{"b"}));
+  const auto info = room.get_object("b");
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(s.objects(0).orientation().y(), static_cast<float>(info->orientation.y));
+  EXPECT_EQ(s.objects(0).orientation().w(), static_cast<float>(info->orientation.w));
+  EXPECT_NEAR(s.objects(0).orientation().y(), kHf, 1e-7);
+
+  ASSERT_TRUE(room.delete_object("a").ok());
+  ASSERT_TRUE(room.delete_object("b").ok());
+  room.run_tick(2, core::Nanos(200'001'000), 0, only_b);
+  const v1::Frame d = decode(only_b).frame();
+  EXPECT_EQ(d.tick(), 2u);
+  EXPECT_EQ(d.objects_size(), 0);
+  EXPECT_EQ(removed_of(d), (std::vector<std::string>{"b"}));
+}
+
+}  // namespace
+}  // namespace rotsync::codec

@@ -1,0 +1,492 @@
+// parse_flags: the three routes, their precedence, the config file syntax,
+// --help, --print-config and the one-line errors. Driven from the settings
+// table where possible, so a new row is covered without a new test.
+#include "server/rotsyncd/flags.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "server/rotsyncd/settings.h"
+#include "tests/server/rotsyncd/test_support.h"
+
+namespace rotsync::rotsyncd {
+namespace {
+
+using config::ServerConfig;
+using testing::Env;
+using testing::Outcome;
+using testing::parse;
+using testing::TempDir;
+using testing::toml_line;
+using testing::values_of;
+
+std::string default_of(const Setting& s) { return s.get(ServerConfig{}); }
+
+// Expects a valid configuration and returns its values by name.
+std::map<std::string, std::string> ok_values(const Outcome& o) {
+  EXPECT_EQ(o.result.exit_code, kExitOk) << o.err;
+  EXPECT_EQ(o.err, "");
+  EXPECT_TRUE(o.result.config.has_value()) << o.err;
+  if (!o.result.config) return {};
+  return values_of(*o.result.config);
+}
+
+// Expects exit 2 with one line "rotsyncd: ..." on err, and returns it.
+std::string usage_error(const Outcome& o) {
+  EXPECT_EQ(o.result.exit_code, kExitUsage) << o.out;
+  EXPECT_FALSE(o.result.config.has_value());
+  EXPECT_EQ(o.out, "");
+  EXPECT_EQ(o.err.rfind("rotsyncd: ", 0), 0u) << o.err;
+  EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
+  EXPECT_EQ(o.err.back(), '\n');
+  return o.err;
+}
+
+#define EXPECT_CONTAINS(haystack, needle) \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
+
+// The settings a route gives: flags, environment, file, each value by name.
+using Values = std::map<std::string, std::string>;
+
+Values all(const std::string& which) {  // "example" or "default"
+  Values v;
+  for (const Setting& s : settings()) v[s.name] = which == "example" ? s.example : default_of(s);
+  return v;
+}
+
+std::vector<std::string> as_flags(const Values& v) {
+  std::vector<std::string> args;
+  for (const auto& [name, value] : v) {
+    args.push_back("--" + name);
+    args.push_back(value);
+  }
+  return args;
+}
+
+Env as_env(const Values& v) {
+  Env e;
+  for (const auto& [name, value] : v) e[find_setting(name)->env()] = value;
+  return e;
+}
+
+std::string as_file(const Values& v) {
+  std::string f;
+  for (const auto& [name, value] : v) f += toml_line(*find_setting(name), value) + "\n";
+  return f;
+}
+
+// Runs with some of: flags, environment, file (each all-example or
+// all-default), and returns the values that came out.
+Values layered(const Values* flags, const Values* env, const Values* file) {
+  TempDir dir;
+  std::vector<std::string> args;
+  if (flags != nullptr) args = as_flags(*flags);
+  Env e;
+  if (env != nullptr) e = as_env(*env);
+  if (file != nullptr) e["ROTSYNC_CONFIG"] = dir.write("rotsyncd.toml", as_file(*file));
+  return ok_values(parse(args, e));
+}
+
+// --- precedence ------------------------------------------------------------
+
+// Two values per setting (its default D and its example E) are enough to
+// tell every pair apart: the higher route gives one, the lower the other,
+// and then the other way round.
+TEST(Precedence, NothingGivenIsTheDefault) {
+  const Values d = all("default");
+  EXPECT_EQ(layered(nullptr, nullptr, nullptr), d);
+}
+
+TEST(Precedence, FlagBeatsEnvironment) {
+  const Values d = all("default");
+  const Values e = all("example");
+  EXPECT_EQ(layered(&e, &d, nullptr), e);
+  EXPECT_EQ(layered(&d, &e, nullptr), d);
+}
+
+TEST(Precedence, EnvironmentBeatsFile) {
+  const Values d = all("default");
+  const Values e = all("example");
+  EXPECT_EQ(layered(nullptr, &e, &d), e);
+  EXPECT_EQ(layered(nullptr, &d, &e), d);
+}
+
+TEST(Precedence, FlagBeatsFile) {
+  const Values d = all("default");
+  const Values e = all("example");
+  EXPECT_EQ(layered(&e, nullptr, &d), e);
+  EXPECT_EQ(layered(&d, nullptr, &e), d);
+}
+
+TEST(Precedence, FileBeatsDefault) {
+  const Values e = all("example");
+  EXPECT_EQ(layered(nullptr, nullptr, &e), e);
+}
+
+TEST(Precedence, FlagBeatsEnvironmentAndFileTogether) {
+  const Values d = all("default");
+  const Values e = all("example");
+  EXPECT_EQ(layered(&e, &d, &d), e);
+  EXPECT_EQ(layered(&d, &e, &e), d);
+  EXPECT_EQ(layered(nullptr, &e, &d), e);
+}
+
+TEST(Precedence, LastOfARepeatedFlagWins) {
+  const Values d = all("default");
+  const Values e = all("example");
+  std::vector<std::string> args = as_flags(d);
+  for (const std::string& a : as_flags(e)) args.push_back(a);
+  EXPECT_EQ(ok_values(parse(args)), e);
+}
+
+// "set counts, even empty": an empty variable is a value, not an absence.
+TEST(Precedence, EmptyEnvironmentVariableIsAValue) {
+  for (const Setting& s : settings()) {
+    SCOPED_TRACE(s.name);
+    TempDir dir;
+    const Env env{{s.env(), ""},
+                  {"ROTSYNC_CONFIG", dir.write("f.toml", toml_line(s, s.example) + "\n")}};
+    const Outcome o = parse({}, env);
+    ServerConfig expected;
+    if (!s.set(expected, "")) {
+      // Not a value of its kind: an error naming the variable, not a
+      // silent fall-through to the file's value.
+      EXPECT_CONTAINS(usage_error(o), "rotsyncd: " + s.env() + "=: ");
+    } else if (!expected.validate().ok()) {
+      const std::string err = usage_error(o);
+      EXPECT_CONTAINS(err, s.flag());
+      EXPECT_CONTAINS(err, "(set by " + s.env() + "=)");
+    } else {
+      EXPECT_EQ(ok_values(o).at(s.name), "");
+    }
+  }
+  // The one where empty means something: metrics off.
+  EXPECT_EQ(ok_values(parse({}, {{"ROTSYNC_METRICS_LISTEN", ""}})).at("metrics-listen"), "");
+  EXPECT_EQ(usage_error(parse({}, {{"ROTSYNC_TICK_HZ", ""}})),
+            "rotsyncd: ROTSYNC_TICK_HZ=: not a number\n");
+}
+
+TEST(Precedence, OnlyRotsyncVariablesAreRead) {
+  const Outcome o = parse({});
+  ASSERT_EQ(ok_values(o).size(), settings().size());
+  for (const std::string& name : o.env_asked) EXPECT_EQ(name.rfind("ROTSYNC_", 0), 0u) << name;
+  for (const Setting& s : settings()) {
+    EXPECT_NE(std::find(o.env_asked.begin(), o.env_asked.end(), s.env()), o.env_asked.end())
+        << s.env();
+  }
+}
+
+// --- every setting by every route -------------------------------------------
+
+TEST(Routes, EverySettingByEveryRoute) {
+  for (const Setting& s : settings()) {
+    SCOPED_TRACE(s.name);
+    Values expected = all("default");
+    expected[s.name] = s.example;
+    TempDir dir;
+    const std::string file = dir.write("one.toml", toml_line(s, s.example) + "\n");
+
+    EXPECT_EQ(ok_values(parse({s.flag(), s.example})), expected) << "--name value";
+    EXPECT_EQ(ok_values(parse({s.flag() + "=" + s.example})), expected) << "--name=value";
+    EXPECT_EQ(ok_values(parse({}, {{s.env(), s.example}})), expected) << "environment";
+    const Outcome by_file = parse({"--config", file});
+    EXPECT_EQ(ok_values(by_file), expected) << "file";
+    EXPECT_EQ(by_file.result.config_file, file);
+  }
+}
+
+TEST(Routes, ConfigFileNamedByFlagOrEnvironment) {
+  TempDir dir;
+  const std::string a = dir.write("a.toml", "max-rooms = 7\n");
+  const std::string b = dir.write("b.toml", "max-rooms = 9\n");
+  EXPECT_EQ(ok_values(parse({"--config", a})).at("max-rooms"), "7");
+  EXPECT_EQ(ok_values(parse({"--config=" + a})).at("max-rooms"), "7");
+  EXPECT_EQ(ok_values(parse({}, {{"ROTSYNC_CONFIG", a}})).at("max-rooms"), "7");
+  EXPECT_EQ(ok_values(parse({"--config", b}, {{"ROTSYNC_CONFIG", a}})).at("max-rooms"), "9");
+  // Empty names no file: the way to switch off a ROTSYNC_CONFIG.
+  const Outcome none = parse({"--config="}, {{"ROTSYNC_CONFIG", a}});
+  EXPECT_EQ(ok_values(none).at("max-rooms"), "1000");
+  EXPECT_EQ(none.result.config_file, "");
+  EXPECT_EQ(ok_values(parse({}, {{"ROTSYNC_CONFIG", ""}})).at("max-rooms"), "1000");
+}
+
+TEST(Routes, MissingConfigFileIsAnErrorNamingIt) {
+  TempDir dir;
+  const std::string missing = (dir.path() / "absent.toml").string();
+  EXPECT_CONTAINS(usage_error(parse({"--config", missing})),
+                  "config file " + missing + " (from --config): cannot read");
+  EXPECT_CONTAINS(usage_error(parse({}, {{"ROTSYNC_CONFIG", missing}})),
+                  "(from ROTSYNC_CONFIG)");
+  EXPECT_CONTAINS(usage_error(parse({"--config", dir.path().string()})), "is a directory");
+}
+
+// --- argv -----------------------------------------------------------------
+
+TEST(Argv, ValueForms) {
+  EXPECT_EQ(ok_values(parse({"--listen=[::1]:0"})).at("listen"), "[::1]:0");
+  EXPECT_EQ(ok_values(parse({"--listen", "[::1]:0"})).at("listen"), "[::1]:0");
+  EXPECT_EQ(ok_values(parse({"--metrics-listen="})).at("metrics-listen"), "");
+  EXPECT_EQ(ok_values(parse({"--metrics-listen", ""})).at("metrics-listen"), "");
+  EXPECT_EQ(ok_values(parse({"--tick-hz", "1.2e2"})).at("tick-hz"), "120");
+  EXPECT_EQ(ok_values(parse({"--listen=a=b:1"})).at("listen"), "a=b:1");  // first = splits
+}
+
+TEST(Argv, Errors) {
+  EXPECT_EQ(usage_error(parse({"--tick-hx", "5"})),
+            "rotsyncd: unknown flag --tick-hx (see rotsyncd --help)\n");
+  EXPECT_CONTAINS(usage_error(parse({"--tick_hz=5"})), "unknown flag --tick_hz (did you mean --tick-hz?)");
+  EXPECT_CONTAINS(usage_error(parse({"-t"})), "unknown flag -t");
+  EXPECT_CONTAINS(usage_error(parse({"serve"})), "unexpected argument 'serve'");
+  EXPECT_CONTAINS(usage_error(parse({"--tick-hz"})), "--tick-hz needs a value (HZ");
+  EXPECT_CONTAINS(usage_error(parse({"--listen", "--tick-hz", "5"})), "--listen needs a value");
+  EXPECT_CONTAINS(usage_error(parse({"--config"})), "--config needs a value (FILE");
+  EXPECT_CONTAINS(usage_error(parse({"--print-config=yes"})), "--print-config takes no value");
+  EXPECT_CONTAINS(usage_error(parse({"--help=1"})), "--help takes no value");
+  EXPECT_EQ(usage_error(parse({"--tick-hz=abc"})), "rotsyncd: --tick-hz=abc: not a number\n");
+  EXPECT_EQ(usage_error(parse({"--max-rooms", "-3"})),
+            "rotsyncd: --max-rooms=-3: not a whole number (decimal digits only)\n");
+  EXPECT_EQ(usage_error(parse({"--max-rooms=99999999999"})),
+            "rotsyncd: --max-rooms=99999999999: out of range; it must be from 1 to 1000000\n");
+  EXPECT_EQ(usage_error(parse({"--log-format=xml"})),
+            "rotsyncd: --log-format=xml: not one of human, json\n");
+}
+
+TEST(Argv, EnvironmentErrorsNameTheVariable) {
+  EXPECT_EQ(usage_error(parse({}, {{"ROTSYNC_TICK_HZ", "abc"}})),
+            "rotsyncd: ROTSYNC_TICK_HZ=abc: not a number\n");
+  // A bad variable is an error even though nothing else would have been used.
+  EXPECT_CONTAINS(usage_error(parse({}, {{"ROTSYNC_MAX_ROOMS", "12 "}})),
+                  "ROTSYNC_MAX_ROOMS=12 : not a whole number");
+}
+
+TEST(Argv, ValidateErrorsNameTheSettingAndWhereItCameFrom) {
+  const std::string by_flag = usage_error(parse({"--tick-hz", "500"}));
+  EXPECT_CONTAINS(by_flag, "rotsyncd: --tick-hz is ");
+  EXPECT_CONTAINS(by_flag, "from 1 to 240");
+  EXPECT_CONTAINS(by_flag, "(set by --tick-hz=500)");
+  EXPECT_CONTAINS(usage_error(parse({}, {{"ROTSYNC_MAX_QUEUED_FRAMES", "0"}})),
+                  "(set by ROTSYNC_MAX_QUEUED_FRAMES=0)");
+  EXPECT_CONTAINS(usage_error(parse({}, {{"ROTSYNC_LOG_LEVEL", "loud"}})),
+                  "--log-level is 'loud'");
+  TempDir dir;
+  const std::string f = dir.write("bad.toml", "# limits\n\nmax-rooms = 0\n");
+  const std::string err = usage_error(parse({"--config", f}));
+  EXPECT_CONTAINS(err, "--max-rooms is 0");
+  EXPECT_CONTAINS(err, "(set by config file " + f + " line 3)");
+}
+
+// --- the config file ----------------------------------------------------------
+
+TEST(ConfigFile, TomlSubset) {
+  TempDir dir;
+  const std::string f = dir.write("rotsyncd.toml",
+                                  "\xEF\xBB\xBF# rotsyncd\n"
+                                  "\n"
+                                  "   listen = \"0.0.0.0:50051\"   # everywhere\n"
+                                  "metrics-listen='127.0.0.1:9000'\r\n"
+                                  "\tmax-objects-per-room = 1_000_000\n"
+                                  "max-rooms = +20 # signed\n"
+                                  "tick-hz = 1.25e2\n"
+                                  "log-level = \"\\u0064ebug\"\n"
+                                  "log-format = 'json'\n"
+                                  "   # the end\n");
+  const Values v = ok_values(parse({"--config", f}));
+  EXPECT_EQ(v.at("listen"), "0.0.0.0:50051");
+  EXPECT_EQ(v.at("metrics-listen"), "127.0.0.1:9000");
+  EXPECT_EQ(v.at("max-objects-per-room"), "1000000");
+  EXPECT_EQ(v.at("max-rooms"), "20");
+  EXPECT_EQ(v.at("tick-hz"), "125");
+  EXPECT_EQ(v.at("log-level"), "debug");
+  EXPECT_EQ(v.at("log-format"), "json");
+}
+
+TEST(ConfigFile, StringEscapes) {
+  TempDir dir;
+  // listen keeps any text validate() accepts as a host, so it shows the
+  // decoded string exactly.
+  const std::string f = dir.write(
+      "e.toml", "listen = \"a\\\"b\\\\c\\td\\u00e9\\U0001D11E:1\"\n");
+  EXPECT_EQ(ok_values(parse({"--config", f})).at("listen"),
+            "a\"b\\c\td\xC3\xA9\xF0\x9D\x84\x9E:1");
+  const std::string lit = dir.write("l.toml", "listen = 'x\\y\\n\"z:1'\n");
+  EXPECT_EQ(ok_values(parse({"--config", lit})).at("listen"), "x\\y\\n\"z:1");
+}
+
+TEST(ConfigFile, ErrorsNameFileAndLine) {
+  struct Case {
+    std::string text;
+    int line;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"# x\n\ntick_hz = 60\n", 3, "unknown key tick_hz (did you mean tick-hz?)"},
+      {"frobnicate = 1\n", 1, "unknown key frobnicate"},
+      {"[server]\nlisten = \"a:1\"\n", 1, "sections ([...]) are not supported"},
+      {"max-rooms = [1, 2]\n", 1, "arrays are not supported"},
+      {"max-rooms = { a = 1 }\n", 1, "inline tables are not supported"},
+      {"max-rooms = 1\nmax-rooms = 2\n", 2, "max-rooms is given twice (first on line 1)"},
+      {"max-rooms =\n", 1, "missing value after ="},
+      {"max-rooms = # none\n", 1, "missing value after ="},
+      {"max-rooms 5\n", 1, "expected key = value"},
+      {"= 5\n", 1, "expected key = value"},
+      {"server.listen = \"a:1\"\n", 1, "expected key = value"},
+      {"\"listen\" = \"a:1\"\n", 1, "expected key = value"},
+      {"listen = \"a:1\n", 1, "unterminated string"},
+      {"listen = 'a:1\n", 1, "unterminated string"},
+      {"listen = \"a\\q:1\"\n", 1, "unknown escape \\q"},
+      {"listen = \"\\uD800:1\"\n", 1, "bad escape \\uD800"},
+      {"listen = \"\\u12\"\n", 1, "bad escape"},
+      {"listen = \"\"\"a:1\"\"\"\n", 1, "multi-line strings are not supported"},
+      {"listen = 0.0.0.0:1\n", 1, "listen = 0.0.0.0:1: a string goes in quotes"},
+      {"log-format = json\n", 1, "log-format = json: a string goes in quotes, e.g. log-format = \"json\""},
+      {"tick-hz = \"120\"\n", 1, "tick-hz = \"120\": a number goes without quotes, e.g. tick-hz = 120"},
+      {"tick-hz = 12abc\n", 1, "tick-hz = 12abc: not a number"},
+      {"tick-hz = true\n", 1, "tick-hz = true: not a number"},
+      {"max-rooms = 010\n", 1, "max-rooms = 010: not a number"},
+      {"max-rooms = 0x10\n", 1, "not a number"},
+      {"max-rooms = 1__0\n", 1, "not a number"},
+      {"max-rooms = _10\n", 1, "not a number"},
+      {"max-rooms = 10_\n", 1, "not a number"},
+      {"tick-hz = 1.\n", 1, "not a number"},
+      {"tick-hz = .5\n", 1, "not a number"},
+      {"max-rooms = 5 6\n", 1, "unexpected '6' after the value"},
+      {"listen = \"a:1\" x\n", 1, "unexpected 'x' after the value"},
+      {"max-rooms = 1.5\n", 1, "max-rooms = 1.5: not a whole number"},
+      {"max-rooms = -1\n", 1, "max-rooms = -1: not a whole number"},
+      {"log-format = \"xml\"\n", 1, "log-format = \"xml\": not one of human, json"},
+      {"listen = \"a\x01:1\"\n", 1, "control character in a string"},
+  };
+  TempDir dir;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.text);
+    const std::string f = dir.write("rotsyncd.toml", c.text);
+    const std::string expected_prefix =
+        "rotsyncd: config file " + f + " line " + std::to_string(c.line) + ": ";
+    const std::string err = usage_error(parse({"--config", f}));
+    EXPECT_EQ(err.rfind(expected_prefix, 0), 0u) << err;
+    EXPECT_CONTAINS(err, c.message);
+  }
+}
+
+TEST(ConfigFile, SyntaxErrorsCountEvenWhenOverridden) {
+  TempDir dir;
+  const std::string f = dir.write("f.toml", "tick_hz = 5\n");
+  EXPECT_CONTAINS(usage_error(parse({"--config", f, "--tick-hz", "5"})), "unknown key tick_hz");
+}
+
+// --- --help -------------------------------------------------------------------
+
+TEST(Help, DocumentsEverySetting) {
+  for (const std::vector<std::string>& args :
+       std::vector<std::vector<std::string>>{{"--help"}, {"-h"}}) {
+    const Outcome o = parse(args);
+    EXPECT_EQ(o.result.exit_code, kExitOk);
+    EXPECT_FALSE(o.result.config.has_value());
+    EXPECT_EQ(o.err, "");
+    const std::string& help = o.out;
+    for (const char* word : {"--config", "ROTSYNC_CONFIG", "--print-config", "--help"}) {
+      EXPECT_CONTAINS(help, word);
+    }
+    for (const Setting& s : settings()) {
+      SCOPED_TRACE(s.name);
+      // The setting's own paragraph: from its flag to the next one.
+      const std::size_t start = help.find("\n  " + s.flag() + " " + s.value_name + "\n");
+      ASSERT_NE(start, std::string::npos);
+      const std::size_t end = help.find("\n  -", start + 1);
+      const std::string block = help.substr(start, end - start);
+      const std::string def = default_of(s);
+      EXPECT_CONTAINS(block, "\n      Default: " + (def.empty() ? std::string("\"\" (empty)") : def) + "\n");
+      EXPECT_CONTAINS(block, "\n      Valid: " + s.bounds + "\n");
+      EXPECT_CONTAINS(block, s.help);
+      EXPECT_CONTAINS(block, s.flag() + "=" + s.example);
+      EXPECT_CONTAINS(block, s.env() + "=" + s.example);
+      EXPECT_CONTAINS(block, "config file: " + toml_line(s, s.example));
+    }
+  }
+}
+
+TEST(Help, WinsOverEverythingElse) {
+  const Outcome o = parse({"--nonsense", "--help", "--tick-hz"}, {{"ROTSYNC_TICK_HZ", "x"}});
+  EXPECT_EQ(o.result.exit_code, kExitOk);
+  EXPECT_CONTAINS(o.out, "Usage: rotsyncd");
+  EXPECT_EQ(o.err, "");
+}
+
+// --- --print-config -------------------------------------------------------------
+
+nlohmann::json printed(const Outcome& o) {
+  EXPECT_EQ(o.result.exit_code, kExitOk) << o.err;
+  EXPECT_FALSE(o.result.config.has_value());
+  EXPECT_EQ(o.err, "");
+  EXPECT_EQ(std::count(o.out.begin(), o.out.end(), '\n'), 1);
+  return nlohmann::json::parse(o.out);
+}
+
+// The printed object written back as a config file: JSON's string escapes
+// are TOML's too, JSON numbers are TOML numbers.
+std::string json_to_toml(const nlohmann::json& j) {
+  std::string toml;
+  for (const auto& [key, value] : j.items()) toml += key + " = " + value.dump() + "\n";
+  return toml;
+}
+
+TEST(PrintConfig, OneObjectOfEverySettingInTableOrder) {
+  const nlohmann::json j = printed(parse({"--print-config"}));
+  ASSERT_TRUE(j.is_object());
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : j.items()) keys.push_back(key);
+  std::vector<std::string> names;
+  for (const Setting& s : settings()) names.push_back(s.name);
+  std::vector<std::string> sorted_names = names;
+  std::sort(sorted_names.begin(), sorted_names.end());
+  EXPECT_EQ(keys, sorted_names);  // nlohmann's object is sorted
+  for (const Setting& s : settings()) {
+    const nlohmann::json& v = j.at(s.name);
+    const bool number = s.kind == ValueKind::kWhole || s.kind == ValueKind::kReal;
+    EXPECT_EQ(v.is_number(), number) << s.name;
+    EXPECT_EQ(v.is_string(), !number) << s.name;
+  }
+  const std::string text = config_json(ServerConfig{});
+  std::size_t last = 0;
+  for (const std::string& name : names) {
+    const std::size_t at = text.find("\"" + name + "\": ");
+    ASSERT_NE(at, std::string::npos) << name;
+    EXPECT_GT(at, last) << name << " out of table order";
+    last = at;
+  }
+  EXPECT_EQ(text.rfind("{\"listen\": \"127.0.0.1:50051\", \"tick-hz\": 60, ", 0), 0u) << text;
+}
+
+TEST(PrintConfig, RoundTripsThroughAConfigFile) {
+  TempDir dir;
+  for (const Values& given : {all("default"), all("example")}) {
+    std::vector<std::string> args = as_flags(given);
+    args.push_back("--print-config");
+    const nlohmann::json j = printed(parse(args));
+    const std::string f = dir.write("printed.toml", json_to_toml(j));
+    EXPECT_EQ(ok_values(parse({"--config", f})), given);
+  }
+  // Values that need care: a fractional rate, an escaped string.
+  Values odd = all("default");
+  odd["tick-hz"] = "59.94005994005994";
+  odd["listen"] = "we\"ird\\host\t:1";
+  std::vector<std::string> args = as_flags(odd);
+  args.push_back("--print-config");
+  const Outcome o = parse(args);
+  const std::string f = dir.write("odd.toml", json_to_toml(printed(o)));
+  EXPECT_EQ(ok_values(parse({"--config", f})), odd);
+}
+
+TEST(PrintConfig, ValidatesFirst) {
+  EXPECT_CONTAINS(usage_error(parse({"--print-config", "--max-streams", "0"})),
+                  "--max-streams is 0");
+}
+
+}  // namespace
+}  // namespace rotsync::rotsyncd
