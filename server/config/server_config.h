@@ -30,9 +30,11 @@ struct ServerConfig {
   std::uint32_t max_message_bytes = 4 << 20;  // largest request accepted
   std::uint32_t max_id_bytes = 128;           // room and object ids, owners
   std::uint32_t max_batch_targets = 100'000;  // per BatchSetTargets / message
-  // Frames a slow subscriber may have queued before it is sent a coalesced
-  // frame instead.
-  std::uint32_t max_queued_frames = 2;
+  // Frames a slow subscriber may have queued (behind the one being written)
+  // before it is sent a coalesced frame instead: 8 is 133 ms at 60 Hz, slack
+  // for a client's scheduling jitter. Frames are shared between streams, so
+  // a deeper queue costs a reference per frame, not a copy.
+  std::uint32_t max_queued_frames = 8;
   // Logging.
   std::string log_level = "info";  // trace debug info warn error critical off
   LogFormat log_format = LogFormat::kHuman;

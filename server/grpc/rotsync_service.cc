@@ -230,7 +230,13 @@ absl::StatusOr<std::shared_ptr<runtime::RoomHub>> find_room(const runtime::RoomR
     auto hub = deps_.rooms.get(request->room_id());
     if (!hub.ok()) return hub.status();
     std::lock_guard lock((*hub)->mu);
-    ROTSYNC_RETURN_IF_ERROR((*hub)->room.create_object(*spec));
+    if (absl::Status s = (*hub)->room.create_object(*spec); !s.ok()) {
+      if (absl::IsResourceExhausted(s)) {
+        return absl::ResourceExhaustedError(std::string(s.message()) +
+                                            " (--max-objects-per-room)");
+      }
+      return s;
+    }
     auto info = (*hub)->room.get_object(spec->id);
     if (!info.ok()) return info.status();
     codec::to_proto(*info, response->mutable_object());
@@ -353,9 +359,11 @@ absl::Status RotsyncService::apply_targets(
   *accepted = 0;
   const std::size_t n = static_cast<std::size_t>(targets.size());
   if (n > deps_.config.max_batch_targets) {
-    return codec::invalid_argument(
-        field, "has " + std::to_string(n) + " entries; the maximum is " +
-                   std::to_string(deps_.config.max_batch_targets) + " (--max-batch-targets)");
+    // A configured limit: RESOURCE_EXHAUSTED (rotsync.proto, Errors).
+    return codec::field_error(
+        absl::StatusCode::kResourceExhausted, field,
+        "has " + std::to_string(n) + " entries; the maximum is " +
+            std::to_string(deps_.config.max_batch_targets) + " (--max-batch-targets)");
   }
   // Every check that needs no room first, outside its lock.
   std::vector<codec::ParsedTarget> parsed;

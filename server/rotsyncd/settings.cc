@@ -164,7 +164,7 @@ std::vector<Setting> make_table() {
       "max-queued-frames", "Limits", "N",
       "Frames a slow subscriber may have queued before it gets one coalesced frame "
       "instead.",
-      1, 64, "8"));
+      1, 64, "16"));
 
   t.push_back(text<&ServerConfig::log_level>(
       "log-level", "Logging", "LEVEL", "Least severe log level written.",

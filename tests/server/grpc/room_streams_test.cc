@@ -1,0 +1,255 @@
+// RoomStreams and FrameStream driven by hand: a real Room on a simulated
+// clock, and fake reactors whose writes complete only when the test says
+// so. This is where a lagging subscriber is proved deterministic: bounded
+// queue, coalesced catch-up with the latest state, no effect on the others.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <grpcpp/support/proto_buffer_reader.h>
+
+#include "rotsync/math/quaternion.h"
+#include "rotsync/v1/rotsync.pb.h"
+#include "server/core/room.h"
+#include "server/grpc/frame_stream.h"
+#include "server/grpc/room_streams.h"
+
+namespace rotsync::grpc_service {
+namespace {
+
+using std::chrono::nanoseconds;
+
+v1::Frame parse(const ::grpc::ByteBuffer& bytes) {
+  ::grpc::ByteBuffer copy(bytes);
+  ::grpc::ProtoBufferReader reader(&copy);
+  v1::SubscribeResponse r;
+  EXPECT_TRUE(r.ParseFromZeroCopyStream(&reader));
+  return r.frame();
+}
+
+// A reactor whose writes complete when complete() is called.
+class FakeWriter : public FrameStream::Writer {
+ public:
+  void start_write(const ::grpc::ByteBuffer& bytes) override {
+    ASSERT_FALSE(in_flight) << "two writes in flight";
+    in_flight = true;
+    frames.push_back(parse(bytes));
+  }
+  void finish(const ::grpc::Status& status) override {
+    ASSERT_FALSE(in_flight) << "Finish with a write in flight";
+    finishes.push_back(status);
+  }
+  // Completes the write in flight (the stream may start the next at once).
+  void complete(FrameStream& stream) {
+    ASSERT_TRUE(in_flight);
+    in_flight = false;
+    stream.on_write_done(true);
+  }
+  void drain(FrameStream& stream) {
+    while (in_flight) complete(stream);
+  }
+
+  bool in_flight = false;
+  std::vector<v1::Frame> frames;
+  std::vector<::grpc::Status> finishes;
+};
+
+math::Quat about_y(double degrees) {
+  return *math::from_axis_angle(math::Vec3(0, 1, 0), degrees * math::kPi / 180);
+}
+
+class RoomStreamsTest : public ::testing::Test {
+ protected:
+  static constexpr double kHz = 60;
+
+  RoomStreamsTest() : room("r", kHz, nanoseconds(0)), streams("r", codec::WallClock{0}) {
+    for (const char* id : {"a", "b", "c"}) {
+      core::ObjectSpec spec;
+      spec.id = id;
+      spec.max_speed_rad_per_s = 1.0;  // ~0.95 degrees per tick
+      EXPECT_TRUE(room.create_object(spec).ok());
+    }
+  }
+
+  // Runs the next tick the way TickDriver does.
+  void tick() {
+    now += room.period();
+    if (!started) now = nanoseconds(0);
+    started = true;
+    ASSERT_TRUE(room.tick_if_due(now, streams.sink()).has_value());
+    streams.after_tick(room);
+    streams.publish();
+  }
+
+  std::shared_ptr<FrameStream> subscribe(FakeWriter& w, std::vector<std::string> ids = {},
+                                         std::size_t max_queued = 2) {
+    auto s = std::make_shared<FrameStream>(&w, max_queued, nullptr);
+    codec::SubscribeOptions o;
+    o.room_id = "r";
+    o.object_ids = std::move(ids);
+    EXPECT_TRUE(streams.add(s, o));
+    return s;
+  }
+
+  void turn_all(double degrees) {
+    for (const char* id : {"a", "b", "c"}) {
+      ASSERT_TRUE(room.enqueue({id, core::AbsoluteTarget{about_y(degrees)}}).ok());
+    }
+  }
+
+  core::Room room;
+  RoomStreams streams;
+  nanoseconds now{0};
+  bool started = false;
+};
+
+TEST_F(RoomStreamsTest, SnapshotAtTheNextTickThenOneDeltaPerTick) {
+  FakeWriter w;
+  auto s = subscribe(w);
+  tick();
+  ASSERT_EQ(w.frames.size(), 1u);
+  EXPECT_EQ(w.frames[0].kind(), v1::FRAME_KIND_SNAPSHOT);
+  EXPECT_EQ(w.frames[0].objects_size(), 3);
+  turn_all(90);
+  for (int i = 0; i < 5; ++i) {
+    w.drain(*s);
+    tick();
+  }
+  w.drain(*s);
+  ASSERT_EQ(w.frames.size(), 6u);
+  for (std::size_t i = 1; i < w.frames.size(); ++i) {
+    EXPECT_EQ(w.frames[i].kind(), v1::FRAME_KIND_DELTA);
+    EXPECT_EQ(w.frames[i].tick(), w.frames[i - 1].tick() + 1);
+    EXPECT_EQ(w.frames[i].objects_size(), 3);
+  }
+}
+
+TEST_F(RoomStreamsTest, ALaggingSubscriberIsBoundedAndCatchesUpWithTheLatestState) {
+  FakeWriter fast, slow;
+  auto f = subscribe(fast);
+  auto s = subscribe(slow, {}, 2);
+  tick();  // both get their snapshot; slow never completes it for a while
+  turn_all(170);
+  for (int i = 0; i < 30; ++i) {
+    fast.drain(*f);
+    tick();
+  }
+  fast.drain(*f);
+  // The fast one saw every tick.
+  ASSERT_EQ(fast.frames.size(), 31u);
+  for (std::size_t i = 1; i < fast.frames.size(); ++i) {
+    ASSERT_EQ(fast.frames[i].tick(), fast.frames[i - 1].tick() + 1);
+    ASSERT_EQ(fast.frames[i].kind(), v1::FRAME_KIND_DELTA);
+  }
+  // The slow one: its snapshot in flight, 2 queued, the rest dropped.
+  EXPECT_EQ(slow.frames.size(), 1u);
+  EXPECT_EQ(s->frames_dropped(), 28u);
+
+  // It drains: the two queued frames, then nothing until the next tick...
+  ASSERT_TRUE(room.delete_object("c").ok());
+  slow.drain(*s);
+  ASSERT_EQ(slow.frames.size(), 3u);
+  EXPECT_EQ(slow.frames[2].tick(), slow.frames[0].tick() + 2);
+  // ...which brings one coalesced frame: everything since its last frame.
+  tick();
+  ASSERT_EQ(slow.frames.size(), 4u);
+  const v1::Frame c = slow.frames[3];  // a copy: frames grows below
+  EXPECT_EQ(c.kind(), v1::FRAME_KIND_COALESCED);
+  EXPECT_EQ(c.tick(), room.last_tick());
+  ASSERT_EQ(c.removed_object_ids_size(), 1);
+  EXPECT_EQ(c.removed_object_ids(0), "c");
+  ASSERT_EQ(c.objects_size(), 2);
+  for (const v1::ObjectState& o : c.objects()) {
+    const auto info = room.get_object(o.object_id());
+    ASSERT_TRUE(info.ok());
+    EXPECT_FLOAT_EQ(o.orientation().y(), static_cast<float>(info->orientation.y));
+    EXPECT_FLOAT_EQ(o.orientation().w(), static_cast<float>(info->orientation.w));
+  }
+  EXPECT_EQ(s->catch_ups(), 1u);
+  // And it is contiguous again.
+  slow.drain(*s);
+  fast.drain(*f);
+  tick();
+  slow.drain(*s);
+  ASSERT_EQ(slow.frames.size(), 5u);
+  EXPECT_EQ(slow.frames[4].kind(), v1::FRAME_KIND_DELTA);
+  EXPECT_EQ(slow.frames[4].tick(), c.tick() + 1);
+}
+
+TEST_F(RoomStreamsTest, SubsetSubscribersSeeOnlyTheirObjects) {
+  FakeWriter w;
+  auto s = subscribe(w, {"b"});
+  tick();
+  turn_all(45);
+  w.drain(*s);
+  tick();
+  w.drain(*s);
+  ASSERT_EQ(w.frames.size(), 2u);
+  for (const v1::Frame& f : w.frames) {
+    ASSERT_EQ(f.objects_size(), 1);
+    EXPECT_EQ(f.objects(0).object_id(), "b");
+  }
+}
+
+TEST_F(RoomStreamsTest, FinishWaitsForTheWriteInFlight) {
+  FakeWriter w;
+  auto s = subscribe(w);
+  tick();
+  ASSERT_TRUE(w.in_flight);
+  s->request_finish(::grpc::Status(::grpc::StatusCode::UNAVAILABLE, "bye"));
+  EXPECT_TRUE(w.finishes.empty());
+  w.complete(*s);
+  ASSERT_EQ(w.finishes.size(), 1u);
+  EXPECT_EQ(w.finishes[0].error_code(), ::grpc::StatusCode::UNAVAILABLE);
+  // Nothing is written after Finish, and a second request is ignored.
+  turn_all(30);
+  tick();
+  s->request_finish(::grpc::Status::OK);
+  EXPECT_EQ(w.frames.size(), 1u);
+  EXPECT_EQ(w.finishes.size(), 1u);
+}
+
+TEST_F(RoomStreamsTest, ReadsBeingStartedHoldFinishBack) {
+  FakeWriter w;
+  auto s = std::make_shared<FrameStream>(&w, 2, nullptr);
+  ASSERT_TRUE(s->begin_op());
+  s->request_finish(::grpc::Status::OK);
+  EXPECT_TRUE(w.finishes.empty());
+  EXPECT_FALSE(s->begin_op());  // finishing: start nothing new
+  s->end_op();
+  EXPECT_EQ(w.finishes.size(), 1u);
+}
+
+TEST_F(RoomStreamsTest, ClosingTheRoomEndsEveryStreamNotFound) {
+  FakeWriter a, b;
+  auto sa = subscribe(a);
+  auto sb = subscribe(b, {"a"});
+  streams.close();
+  ASSERT_EQ(a.finishes.size(), 1u);
+  ASSERT_EQ(b.finishes.size(), 1u);
+  EXPECT_EQ(a.finishes[0].error_code(), ::grpc::StatusCode::NOT_FOUND);
+  // A subscription after the room was closed is refused.
+  FakeWriter c;
+  auto sc = std::make_shared<FrameStream>(&c, 2, nullptr);
+  codec::SubscribeOptions o;
+  o.room_id = "r";
+  EXPECT_FALSE(streams.add(sc, o));
+}
+
+TEST_F(RoomStreamsTest, NoSubscribersNoEncodingAndRemovedStreamsGetNothing) {
+  tick();  // nobody listens
+  FakeWriter w;
+  auto s = subscribe(w);
+  EXPECT_EQ(streams.subscriber_count(), 1u);
+  streams.remove(s.get());
+  EXPECT_EQ(streams.subscriber_count(), 0u);
+  tick();
+  EXPECT_TRUE(w.frames.empty());
+}
+
+}  // namespace
+}  // namespace rotsync::grpc_service
