@@ -4,10 +4,9 @@
 #                       parsing numbers and printing math types (text, JSON);
 #                       shared by every group of subcommands.
 #   rotsync_cli_math    the `rotsync math ...` subcommands (no server needed).
+#   rotsync_cli_rpc     the subcommands that talk to a server (create-room,
+#                       set-target, watch...), through rotsync::client.
 #   rotsync             main() only: wires the groups into one CLI11 app.
-#
-# A later group (the RPC subcommands: create-room, set-target, watch...) is a
-# library next to rotsync_cli_math, added to the app in main.cc.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3.11 CONFIG REQUIRED)
 
@@ -27,6 +26,12 @@ add_library(rotsync_cli_math
 target_link_libraries(rotsync_cli_math PUBLIC rotsync_cli_common)
 rotsync_warnings(rotsync_cli_math)
 
+add_library(rotsync_cli_rpc
+  rpc_commands.cc)
+target_link_libraries(rotsync_cli_rpc PUBLIC rotsync_cli_common
+  PRIVATE rotsync::client)
+rotsync_warnings(rotsync_cli_rpc)
+
 add_executable(rotsync main.cc)
-target_link_libraries(rotsync PRIVATE rotsync_cli_math)
+target_link_libraries(rotsync PRIVATE rotsync_cli_math rotsync_cli_rpc)
 rotsync_warnings(rotsync)

@@ -1,10 +1,11 @@
 // build/bin/rotsync: wires the subcommand groups into one CLI11 app and runs
-// it. Exit statuses: cli/run.h.
+// it. Exit statuses: cli/run.h, and cli/rpc_commands.h for server errors.
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 
 #include "cli/math_commands.h"
+#include "cli/rpc_commands.h"
 #include "cli/run.h"
 
 int main(int argc, char** argv) {
@@ -12,5 +13,10 @@ int main(int argc, char** argv) {
                "rotsync");
   app.require_subcommand(1);
   rotsync::cli::add_math_commands(app, std::cout);
-  return rotsync::cli::run(app, argc, argv, std::cout, std::cerr);
+  // A server error is reported by the command itself (run() sees only parse
+  // errors and exceptions); its exit status lands here.
+  int rpc_exit = rotsync::cli::kExitOk;
+  rotsync::cli::add_rpc_commands(app, std::cout, std::cerr, rpc_exit);
+  const int status = rotsync::cli::run(app, argc, argv, std::cout, std::cerr);
+  return status != rotsync::cli::kExitOk ? status : rpc_exit;
 }

@@ -4,3 +4,12 @@ add_test(NAME cli_math
   COMMAND ${ROTSYNC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli_math_test.py
           $<TARGET_FILE:rotsync>)
 set_tests_properties(cli_math PROPERTIES LABELS "cli" TIMEOUT 120)
+
+# The server subcommands (create-room, set-target, watch...) against a real
+# rotsyncd, which the test starts itself; registered once the tree has one.
+if(TARGET rotsyncd)
+  add_test(NAME cli_rpc
+    COMMAND ${ROTSYNC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli_rpc_test.py
+            $<TARGET_FILE:rotsync> $<TARGET_FILE:rotsyncd>)
+  set_tests_properties(cli_rpc PROPERTIES LABELS "cli" TIMEOUT 300)
+endif()

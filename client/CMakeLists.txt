@@ -1,0 +1,18 @@
+# rotsync::client — the C++ client library of the rotsync.v1 service.
+# Depends on the proto (messages and stubs), the math and gRPC only; never
+# on server/.
+find_package(gRPC CONFIG REQUIRED)
+
+add_library(rotsync_client
+  src/client.cc
+  src/convert.cc
+  src/streams.cc)
+add_library(rotsync::client ALIAS rotsync_client)
+target_include_directories(rotsync_client
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_features(rotsync_client PUBLIC cxx_std_20)
+target_link_libraries(rotsync_client
+  PUBLIC rotsync::math absl::status absl::statusor
+  PRIVATE rotsync::proto gRPC::grpc++)
+rotsync_warnings(rotsync_client)

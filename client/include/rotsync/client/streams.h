@@ -1,0 +1,162 @@
+// The streaming calls of rotsync::client::Client (client.h): reading frames
+// (Subscription, CallbackSubscription), pushing targets (TargetPusher), and
+// both on one stream (SyncStream).
+//
+// Common rules
+//   * A stream object is move-only and owns its gRPC call. Destroying one
+//     that has not ended cancels the call and waits for gRPC to release it,
+//     so destruction never leaks a call and never blocks for long.
+//   * cancel() is thread-safe: any thread may call it, any number of times,
+//     also while another thread is blocked in the object's next()/write().
+//     It ends the stream promptly; the final status is then CANCELLED
+//     (unless the stream had already ended for another reason).
+//   * Everything else is for one thread at a time, except that SyncStream
+//     allows one thread pushing while another reads (what gRPC allows).
+//   * Frames carry orientations the server computed in float, widened to
+//     math::Quat (double); Euler angles, when asked for, are in degrees.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "rotsync/client/target.h"
+#include "rotsync/client/types.h"
+
+namespace rotsync::client {
+
+class Client;
+
+struct SubscribeOptions {
+  // Only these objects; empty for every object of the room, including those
+  // created later.
+  std::vector<std::string> object_ids;
+  // Also send each orientation as Euler angles in this sequence ("YXZ"
+  // intrinsic, "xyz" extrinsic), in degrees; empty for none.
+  std::string euler_sequence;
+};
+
+// A blocking reader of a room's frames: a snapshot first, then one frame per
+// tick that changed something.
+class Subscription {
+ public:
+  Subscription(Subscription&&) noexcept;
+  Subscription& operator=(Subscription&&) noexcept;
+  ~Subscription();
+
+  // Blocks until the next frame arrives, or returns nullopt once the stream
+  // has ended (see status()). An unknown room or a bad euler_sequence shows
+  // here: nullopt at once and NOT_FOUND / INVALID_ARGUMENT.
+  std::optional<Frame> next();
+  // Why the stream ended, once next() has returned nullopt: CANCELLED after
+  // cancel(), NOT_FOUND when the room was deleted, UNAVAILABLE when the
+  // server went away, OK if the server ended it normally. OK before the end.
+  absl::Status status() const;
+  // Thread-safe: ends the stream; a blocked next() returns nullopt soon.
+  void cancel();
+
+ private:
+  friend class Client;
+  friend class CallbackSubscription;
+  struct Impl;
+  explicit Subscription(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// Subscription delivered to callbacks: on_frame for every frame, then
+// on_done once with the final status (as Subscription::status()). Both run
+// on a thread this object owns, one at a time and in order, never on the
+// caller's thread. Callbacks may call cancel() but must not block for long
+// (frames queue up in gRPC meanwhile; the server then coalesces them).
+class CallbackSubscription {
+ public:
+  CallbackSubscription(const CallbackSubscription&) = delete;
+  CallbackSubscription& operator=(const CallbackSubscription&) = delete;
+  // Cancels the stream and joins the thread, after on_done has run. From
+  // inside a callback it cancels and lets the thread finish on its own
+  // (on_done still runs, after the current callback returns).
+  ~CallbackSubscription();
+
+  // Thread-safe, also from inside the callbacks.
+  void cancel();
+  // Blocks until on_done has returned. Must not be called from a callback.
+  void wait();
+  // True once on_done has returned. Thread-safe.
+  bool done() const;
+
+ private:
+  friend class Client;
+  struct State;
+  explicit CallbackSubscription(std::shared_ptr<State> state);
+  std::shared_ptr<State> state_;
+};
+
+// A client-streaming push of targets to one room. Each write() is one
+// PushTargetsRequest, which the server accepts as it arrives; a bad target
+// ends the stream (its status names the message's index) and the targets
+// accepted before it stay.
+class TargetPusher {
+ public:
+  TargetPusher(TargetPusher&&) noexcept;
+  TargetPusher& operator=(TargetPusher&&) noexcept;
+  // If finish() was not called: cancels the stream (targets already
+  // accepted stay) and waits for gRPC to release it.
+  ~TargetPusher();
+
+  // Sends the targets as one message. Blocks while gRPC's flow control
+  // holds it back. False: the stream has ended (a bad target, the server
+  // went away, cancel()); finish() says why.
+  bool write(const TargetList& targets);
+  bool write(std::string_view object_id, const Target& target);
+  // Closes the stream and returns the number of targets the server
+  // accepted over its whole life, or the status that ended it. Call once;
+  // a second call returns FAILED_PRECONDITION.
+  absl::StatusOr<std::uint64_t> finish();
+  // Thread-safe.
+  void cancel();
+
+ private:
+  friend class Client;
+  struct Impl;
+  explicit TargetPusher(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// One bidirectional stream of a game client: push targets (as
+// TargetPusher::write) and read frames (as Subscription::next). One thread
+// may push while another reads.
+class SyncStream {
+ public:
+  SyncStream(SyncStream&&) noexcept;
+  SyncStream& operator=(SyncStream&&) noexcept;
+  ~SyncStream();
+
+  // Sends the targets as one message. False: the stream has ended, or
+  // close() was called; next() then drains what is left and status() says
+  // why. A bad target ends the whole stream with INVALID_ARGUMENT.
+  bool push(const TargetList& targets);
+  // As Subscription::next().
+  std::optional<Frame> next();
+  // No more pushes (half-close). Frames keep coming until the server ends
+  // the stream or cancel() is called.
+  void close();
+  // As Subscription::status().
+  absl::Status status() const;
+  // Thread-safe.
+  void cancel();
+
+ private:
+  friend class Client;
+  struct Impl;
+  explicit SyncStream(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rotsync::client

@@ -1,0 +1,285 @@
+#include "rotsync/client/streams.h"
+
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+#include <utility>
+
+#include <grpcpp/client_context.h>
+#include <grpcpp/support/sync_stream.h>
+
+#include "connection.h"
+#include "convert.h"
+#include "rotsync/client/client.h"
+
+namespace rotsync::client {
+namespace {
+
+using internal::Connection;
+using internal::from_proto;
+using internal::to_absl;
+
+v1::SubscribeRequest subscribe_request(std::string room_id,
+                                       SubscribeOptions options) {
+  v1::SubscribeRequest request;
+  request.set_room_id(std::move(room_id));
+  for (std::string& id : options.object_ids) {
+    request.add_object_ids(std::move(id));
+  }
+  request.set_euler_sequence(std::move(options.euler_sequence));
+  return request;
+}
+
+}  // namespace
+
+// --- Subscription ---------------------------------------------------------
+
+// Member order matters: the reader goes before the context it uses, and
+// both before the channel (connection) they were made on.
+struct Subscription::Impl {
+  std::shared_ptr<const Connection> connection;
+  grpc::ClientContext context;
+  std::unique_ptr<grpc::ClientReader<v1::SubscribeResponse>> reader;
+  bool ended = false;
+  absl::Status status;
+
+  Impl(std::shared_ptr<const Connection> c, const v1::SubscribeRequest& request)
+      : connection(std::move(c)) {
+    connection->prepare_stream(context);
+    reader = connection->stub->Subscribe(&context, request);
+  }
+
+  ~Impl() {
+    if (ended) return;
+    // gRPC requires Finish() before the reader goes away, and Finish()
+    // requires the messages to be read; cancelling makes that quick.
+    context.TryCancel();
+    v1::SubscribeResponse ignored;
+    while (reader->Read(&ignored)) {
+    }
+    reader->Finish();
+  }
+
+  std::optional<Frame> next() {
+    if (ended) return std::nullopt;
+    v1::SubscribeResponse response;
+    if (reader->Read(&response)) return from_proto(response.frame());
+    ended = true;
+    status = to_absl(reader->Finish());
+    return std::nullopt;
+  }
+};
+
+Subscription::Subscription(std::unique_ptr<Impl> impl)
+    : impl_(std::move(impl)) {}
+Subscription::Subscription(Subscription&&) noexcept = default;
+Subscription& Subscription::operator=(Subscription&&) noexcept = default;
+Subscription::~Subscription() = default;
+
+std::optional<Frame> Subscription::next() { return impl_->next(); }
+absl::Status Subscription::status() const { return impl_->status; }
+void Subscription::cancel() { impl_->context.TryCancel(); }
+
+// --- CallbackSubscription -------------------------------------------------
+
+struct CallbackSubscription::State {
+  explicit State(Subscription s) : subscription(std::move(s)) {}
+
+  Subscription subscription;
+  std::thread thread;
+  mutable std::mutex mutex;
+  std::condition_variable cv;
+  bool done = false;  // guarded by mutex
+};
+
+CallbackSubscription::CallbackSubscription(std::shared_ptr<State> state)
+    : state_(std::move(state)) {}
+
+CallbackSubscription::~CallbackSubscription() {
+  cancel();
+  if (state_->thread.get_id() == std::this_thread::get_id()) {
+    // Destroyed from its own callback: joining would deadlock. The thread
+    // holds its own reference to the state and ends by itself.
+    state_->thread.detach();
+  } else if (state_->thread.joinable()) {
+    state_->thread.join();
+  }
+}
+
+void CallbackSubscription::cancel() { state_->subscription.cancel(); }
+
+void CallbackSubscription::wait() {
+  std::unique_lock lock(state_->mutex);
+  state_->cv.wait(lock, [this] { return state_->done; });
+}
+
+bool CallbackSubscription::done() const {
+  std::lock_guard lock(state_->mutex);
+  return state_->done;
+}
+
+// --- TargetPusher -----------------------------------------------------------
+
+struct TargetPusher::Impl {
+  std::shared_ptr<const Connection> connection;
+  std::string room_id;
+  grpc::ClientContext context;
+  v1::PushTargetsResponse response;
+  std::unique_ptr<grpc::ClientWriter<v1::PushTargetsRequest>> writer;
+  bool finished = false;
+
+  Impl(std::shared_ptr<const Connection> c, std::string room)
+      : connection(std::move(c)), room_id(std::move(room)) {
+    connection->prepare_stream(context);
+    writer = connection->stub->PushTargets(&context, &response);
+  }
+
+  ~Impl() {
+    if (finished) return;
+    context.TryCancel();
+    writer->Finish();
+  }
+};
+
+TargetPusher::TargetPusher(std::unique_ptr<Impl> impl)
+    : impl_(std::move(impl)) {}
+TargetPusher::TargetPusher(TargetPusher&&) noexcept = default;
+TargetPusher& TargetPusher::operator=(TargetPusher&&) noexcept = default;
+TargetPusher::~TargetPusher() = default;
+
+bool TargetPusher::write(const TargetList& targets) {
+  if (impl_->finished) return false;
+  v1::PushTargetsRequest request;
+  request.set_room_id(impl_->room_id);
+  internal::to_proto(targets, request.mutable_targets());
+  return impl_->writer->Write(request);
+}
+
+bool TargetPusher::write(std::string_view object_id, const Target& target) {
+  return write(TargetList{{std::string(object_id), target}});
+}
+
+absl::StatusOr<std::uint64_t> TargetPusher::finish() {
+  if (impl_->finished) {
+    return absl::FailedPreconditionError("finish() was already called");
+  }
+  impl_->finished = true;
+  // WritesDone fails when the stream has already ended; Finish then
+  // carries the reason.
+  impl_->writer->WritesDone();
+  absl::Status status = to_absl(impl_->writer->Finish());
+  if (!status.ok()) return status;
+  return impl_->response.accepted_count();
+}
+
+void TargetPusher::cancel() { impl_->context.TryCancel(); }
+
+// --- SyncStream -------------------------------------------------------------
+
+struct SyncStream::Impl {
+  std::shared_ptr<const Connection> connection;
+  grpc::ClientContext context;
+  std::unique_ptr<grpc::ClientReaderWriter<v1::SyncRequest, v1::SyncResponse>>
+      stream;
+  // The writing side (push, close) and the reading side (next) may be on
+  // two threads; each side has its own state.
+  std::mutex write_mutex;
+  bool closed = false;  // guarded by write_mutex
+  bool ended = false;   // reading side only
+  absl::Status status;  // reading side only
+
+  Impl(std::shared_ptr<const Connection> c, v1::SubscribeRequest request)
+      : connection(std::move(c)) {
+    connection->prepare_stream(context);
+    stream = connection->stub->Sync(&context);
+    v1::SyncRequest first;
+    *first.mutable_subscribe() = std::move(request);
+    // A failed first write means the call is already over; next() reports
+    // how it ended.
+    if (!stream->Write(first)) closed = true;
+  }
+
+  ~Impl() {
+    if (ended) return;
+    context.TryCancel();
+    v1::SyncResponse ignored;
+    while (stream->Read(&ignored)) {
+    }
+    stream->Finish();
+  }
+};
+
+SyncStream::SyncStream(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+SyncStream::SyncStream(SyncStream&&) noexcept = default;
+SyncStream& SyncStream::operator=(SyncStream&&) noexcept = default;
+SyncStream::~SyncStream() = default;
+
+bool SyncStream::push(const TargetList& targets) {
+  std::lock_guard lock(impl_->write_mutex);
+  if (impl_->closed) return false;
+  v1::SyncRequest request;
+  internal::to_proto(targets, request.mutable_targets()->mutable_targets());
+  if (impl_->stream->Write(request)) return true;
+  impl_->closed = true;
+  return false;
+}
+
+std::optional<Frame> SyncStream::next() {
+  if (impl_->ended) return std::nullopt;
+  v1::SyncResponse response;
+  if (impl_->stream->Read(&response)) return from_proto(response.frame());
+  impl_->ended = true;
+  impl_->status = to_absl(impl_->stream->Finish());
+  return std::nullopt;
+}
+
+void SyncStream::close() {
+  std::lock_guard lock(impl_->write_mutex);
+  if (impl_->closed) return;
+  impl_->closed = true;
+  impl_->stream->WritesDone();
+}
+
+absl::Status SyncStream::status() const { return impl_->status; }
+void SyncStream::cancel() { impl_->context.TryCancel(); }
+
+// --- Client's stream factories ----------------------------------------------
+
+Subscription Client::subscribe(std::string room_id,
+                               SubscribeOptions options) const {
+  return Subscription(std::make_unique<Subscription::Impl>(
+      connection_, subscribe_request(std::move(room_id), std::move(options))));
+}
+
+std::unique_ptr<CallbackSubscription> Client::subscribe(
+    std::string room_id, SubscribeOptions options, FrameCallback on_frame,
+    DoneCallback on_done) const {
+  auto state = std::make_shared<CallbackSubscription::State>(
+      subscribe(std::move(room_id), std::move(options)));
+  state->thread = std::thread([state, on_frame = std::move(on_frame),
+                               on_done = std::move(on_done)] {
+    while (std::optional<Frame> frame = state->subscription.next()) {
+      if (on_frame) on_frame(std::move(*frame));
+    }
+    if (on_done) on_done(state->subscription.status());
+    {
+      std::lock_guard lock(state->mutex);
+      state->done = true;
+    }
+    state->cv.notify_all();
+  });
+  return std::unique_ptr<CallbackSubscription>(
+      new CallbackSubscription(std::move(state)));
+}
+
+TargetPusher Client::push_targets(std::string room_id) const {
+  return TargetPusher(
+      std::make_unique<TargetPusher::Impl>(connection_, std::move(room_id)));
+}
+
+SyncStream Client::sync(std::string room_id, SubscribeOptions options) const {
+  return SyncStream(std::make_unique<SyncStream::Impl>(
+      connection_, subscribe_request(std::move(room_id), std::move(options))));
+}
+
+}  // namespace rotsync::client

@@ -1,0 +1,25 @@
+# The C++ client library.
+#   rotsync_client_convert_test  conversions to and from rotsync.v1 (no
+#                                server; label "unit")
+#   rotsync_client_test          every Client method against a real rotsyncd
+#                                started by tests/support (label "service";
+#                                registered only when the tree has rotsyncd)
+find_package(gRPC CONFIG REQUIRED)
+
+add_executable(rotsync_client_convert_test convert_test.cc)
+target_include_directories(rotsync_client_convert_test PRIVATE
+  ${PROJECT_SOURCE_DIR}/client/src)
+target_link_libraries(rotsync_client_convert_test PRIVATE
+  rotsync::client rotsync::proto gRPC::grpc++ GTest::gtest_main)
+rotsync_warnings(rotsync_client_convert_test)
+gtest_discover_tests(rotsync_client_convert_test
+  PROPERTIES LABELS "unit" TIMEOUT 60)
+
+add_executable(rotsync_client_test client_test.cc)
+target_link_libraries(rotsync_client_test PRIVATE
+  rotsync::client rotsync_test_support GTest::gmock GTest::gtest_main)
+rotsync_warnings(rotsync_client_test)
+if(TARGET rotsyncd)
+  gtest_discover_tests(rotsync_client_test
+    PROPERTIES LABELS "service" TIMEOUT 120)
+endif()
