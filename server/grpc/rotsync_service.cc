@@ -72,6 +72,22 @@ void RotsyncService::rpc_finished(const char* method, const ::grpc::Status& stat
   return reactor;
 }
 
+template <typename Body>
+::grpc::ServerUnaryReactor* RotsyncService::unary(::grpc::CallbackServerContext* context,
+                                                  const char* method, Body&& body) {
+  absl::Status status = check_serving();
+  if (status.ok()) status = body();
+  return finish(context, method, status);
+}
+
+absl::Status RotsyncService::check_room_id(const std::string& id) const {
+  return codec::check_id(id, "room_id", deps_.config.max_id_bytes);
+}
+
+absl::Status RotsyncService::check_object_id(const std::string& id) const {
+  return codec::check_id(id, "object_id", deps_.config.max_id_bytes);
+}
+
 void RotsyncService::begin_shutdown() {
   if (shutting_down_.exchange(true)) return;
   std::vector<std::shared_ptr<FrameStream>> open;
@@ -126,10 +142,8 @@ void RotsyncService::close_stream(const char* kind, const FrameStream* stream) {
 ::grpc::ServerUnaryReactor* RotsyncService::CreateRoom(::grpc::CallbackServerContext* context,
                                                        const v1::CreateRoomRequest* request,
                                                        v1::CreateRoomResponse* response) {
-  auto run = [&]() -> absl::Status {
-    ROTSYNC_RETURN_IF_ERROR(check_serving());
-    ROTSYNC_RETURN_IF_ERROR(
-        codec::check_id(request->room_id(), "room_id", deps_.config.max_id_bytes));
+  return unary(context, "CreateRoom", [&]() -> absl::Status {
+    ROTSYNC_RETURN_IF_ERROR(check_room_id(request->room_id()));
     auto hz = codec::parse_tick_hz(request->tick_hz(), deps_.config.tick_hz);
     if (!hz.ok()) return hz.status();
     const std::int64_t created = unix_nanos_now();
@@ -145,31 +159,26 @@ void RotsyncService::close_stream(const char* kind, const FrameStream* stream) {
     if (deps_.rooms_changed) deps_.rooms_changed();
     spdlog::info("room '{}' created ({} Hz)", request->room_id(), *hz);
     return absl::OkStatus();
-  };
-  return finish(context, "CreateRoom", run());
+  });
 }
 
 ::grpc::ServerUnaryReactor* RotsyncService::GetRoom(::grpc::CallbackServerContext* context,
                                                     const v1::GetRoomRequest* request,
                                                     v1::GetRoomResponse* response) {
-  auto run = [&]() -> absl::Status {
-    ROTSYNC_RETURN_IF_ERROR(check_serving());
-    ROTSYNC_RETURN_IF_ERROR(
-        codec::check_id(request->room_id(), "room_id", deps_.config.max_id_bytes));
+  return unary(context, "GetRoom", [&]() -> absl::Status {
+    ROTSYNC_RETURN_IF_ERROR(check_room_id(request->room_id()));
     auto hub = deps_.rooms.get(request->room_id());
     if (!hub.ok()) return hub.status();
     std::lock_guard lock((*hub)->mu);
     codec::to_proto((*hub)->room, (*hub)->create_unix_nanos, response->mutable_room());
     return absl::OkStatus();
-  };
-  return finish(context, "GetRoom", run());
+  });
 }
 
 ::grpc::ServerUnaryReactor* RotsyncService::ListRooms(::grpc::CallbackServerContext* context,
                                                       const v1::ListRoomsRequest* request,
                                                       v1::ListRoomsResponse* response) {
-  auto run = [&]() -> absl::Status {
-    ROTSYNC_RETURN_IF_ERROR(check_serving());
+  return unary(context, "ListRooms", [&]() -> absl::Status {
     auto size = codec::parse_page_size(request->page_size());
     if (!size.ok()) return size.status();
     auto after = codec::parse_page_token(request->page_token());
@@ -184,47 +193,29 @@ void RotsyncService::close_stream(const char* kind, const FrameStream* stream) {
     }
     if (more) response->set_next_page_token(codec::make_page_token(hubs.back()->room.id()));
     return absl::OkStatus();
-  };
-  return finish(context, "ListRooms", run());
+  });
 }
 
 ::grpc::ServerUnaryReactor* RotsyncService::DeleteRoom(::grpc::CallbackServerContext* context,
                                                        const v1::DeleteRoomRequest* request,
                                                        v1::DeleteRoomResponse* /*response*/) {
-  auto run = [&]() -> absl::Status {
-    ROTSYNC_RETURN_IF_ERROR(check_serving());
-    ROTSYNC_RETURN_IF_ERROR(
-        codec::check_id(request->room_id(), "room_id", deps_.config.max_id_bytes));
+  return unary(context, "DeleteRoom", [&]() -> absl::Status {
+    ROTSYNC_RETURN_IF_ERROR(check_room_id(request->room_id()));
     auto hub = deps_.rooms.remove(request->room_id());
     if (!hub.ok()) return hub.status();
     spdlog::info("room '{}' deleted", request->room_id());
     return absl::OkStatus();
-  };
-  return finish(context, "DeleteRoom", run());
+  });
 }
 
 // --- objects ---
 
-namespace {
-
-// The room `room_id` names, after checking the id.
-absl::StatusOr<std::shared_ptr<runtime::RoomHub>> find_room(const runtime::RoomRegistry& rooms,
-                                                            const std::string& room_id,
-                                                            const codec::FieldPath& field,
-                                                            std::uint32_t max_id_bytes) {
-  ROTSYNC_RETURN_IF_ERROR(codec::check_id(room_id, field, max_id_bytes));
-  return rooms.get(room_id);
-}
-
-}  // namespace
 
 ::grpc::ServerUnaryReactor* RotsyncService::CreateObject(::grpc::CallbackServerContext* context,
                                                          const v1::CreateObjectRequest* request,
                                                          v1::CreateObjectResponse* response) {
-  auto run = [&]() -> absl::Status {
-    ROTSYNC_RETURN_IF_ERROR(check_serving());
-    ROTSYNC_RETURN_IF_ERROR(
-        codec::check_id(request->room_id(), "room_id", deps_.config.max_id_bytes));
+  return unary(context, "CreateObject", [&]() -> absl::Status {
+    ROTSYNC_RETURN_IF_ERROR(check_room_id(request->room_id()));
     auto spec = codec::parse_object_spec(*request, deps_.config.max_id_bytes);
     if (!spec.ok()) return spec.status();
     auto hub = deps_.rooms.get(request->room_id());
@@ -241,38 +232,35 @@ absl::StatusOr<std::shared_ptr<runtime::RoomHub>> find_room(const runtime::RoomR
     if (!info.ok()) return info.status();
     codec::to_proto(*info, response->mutable_object());
     return absl::OkStatus();
-  };
-  return finish(context, "CreateObject", run());
+  });
 }
 
 ::grpc::ServerUnaryReactor* RotsyncService::GetObject(::grpc::CallbackServerContext* context,
                                                       const v1::GetObjectRequest* request,
                                                       v1::GetObjectResponse* response) {
-  auto run = [&]() -> absl::Status {
-    ROTSYNC_RETURN_IF_ERROR(check_serving());
-    ROTSYNC_RETURN_IF_ERROR(
-        codec::check_id(request->object_id(), "object_id", deps_.config.max_id_bytes));
-    auto hub = find_room(deps_.rooms, request->room_id(), "room_id", deps_.config.max_id_bytes);
+  return unary(context, "GetObject", [&]() -> absl::Status {
+    ROTSYNC_RETURN_IF_ERROR(check_object_id(request->object_id()));
+    ROTSYNC_RETURN_IF_ERROR(check_room_id(request->room_id()));
+    auto hub = deps_.rooms.get(request->room_id());
     if (!hub.ok()) return hub.status();
     std::lock_guard lock((*hub)->mu);
     auto info = (*hub)->room.get_object(request->object_id());
     if (!info.ok()) return info.status();
     codec::to_proto(*info, response->mutable_object());
     return absl::OkStatus();
-  };
-  return finish(context, "GetObject", run());
+  });
 }
 
 ::grpc::ServerUnaryReactor* RotsyncService::ListObjects(::grpc::CallbackServerContext* context,
                                                         const v1::ListObjectsRequest* request,
                                                         v1::ListObjectsResponse* response) {
-  auto run = [&]() -> absl::Status {
-    ROTSYNC_RETURN_IF_ERROR(check_serving());
+  return unary(context, "ListObjects", [&]() -> absl::Status {
     auto size = codec::parse_page_size(request->page_size());
     if (!size.ok()) return size.status();
     auto after = codec::parse_page_token(request->page_token());
     if (!after.ok()) return after.status();
-    auto hub = find_room(deps_.rooms, request->room_id(), "room_id", deps_.config.max_id_bytes);
+    ROTSYNC_RETURN_IF_ERROR(check_room_id(request->room_id()));
+    auto hub = deps_.rooms.get(request->room_id());
     if (!hub.ok()) return hub.status();
     std::vector<core::ObjectInfo> objects;
     {
@@ -284,40 +272,35 @@ absl::StatusOr<std::shared_ptr<runtime::RoomHub>> find_room(const runtime::RoomR
     for (const auto& o : objects) codec::to_proto(o, response->add_objects());
     if (more) response->set_next_page_token(codec::make_page_token(objects.back().id));
     return absl::OkStatus();
-  };
-  return finish(context, "ListObjects", run());
+  });
 }
 
 ::grpc::ServerUnaryReactor* RotsyncService::DeleteObject(::grpc::CallbackServerContext* context,
                                                          const v1::DeleteObjectRequest* request,
                                                          v1::DeleteObjectResponse* /*response*/) {
-  auto run = [&]() -> absl::Status {
-    ROTSYNC_RETURN_IF_ERROR(check_serving());
-    ROTSYNC_RETURN_IF_ERROR(
-        codec::check_id(request->object_id(), "object_id", deps_.config.max_id_bytes));
-    auto hub = find_room(deps_.rooms, request->room_id(), "room_id", deps_.config.max_id_bytes);
+  return unary(context, "DeleteObject", [&]() -> absl::Status {
+    ROTSYNC_RETURN_IF_ERROR(check_object_id(request->object_id()));
+    ROTSYNC_RETURN_IF_ERROR(check_room_id(request->room_id()));
+    auto hub = deps_.rooms.get(request->room_id());
     if (!hub.ok()) return hub.status();
     std::lock_guard lock((*hub)->mu);
     return (*hub)->room.delete_object(request->object_id());
-  };
-  return finish(context, "DeleteObject", run());
+  });
 }
 
 ::grpc::ServerUnaryReactor* RotsyncService::SetObjectSpeed(
     ::grpc::CallbackServerContext* context, const v1::SetObjectSpeedRequest* request,
     v1::SetObjectSpeedResponse* /*response*/) {
-  auto run = [&]() -> absl::Status {
-    ROTSYNC_RETURN_IF_ERROR(check_serving());
-    ROTSYNC_RETURN_IF_ERROR(
-        codec::check_id(request->object_id(), "object_id", deps_.config.max_id_bytes));
+  return unary(context, "SetObjectSpeed", [&]() -> absl::Status {
+    ROTSYNC_RETURN_IF_ERROR(check_object_id(request->object_id()));
     auto speed = codec::parse_speed(request->max_speed_rad_per_s(), "max_speed_rad_per_s");
     if (!speed.ok()) return speed.status();
-    auto hub = find_room(deps_.rooms, request->room_id(), "room_id", deps_.config.max_id_bytes);
+    ROTSYNC_RETURN_IF_ERROR(check_room_id(request->room_id()));
+    auto hub = deps_.rooms.get(request->room_id());
     if (!hub.ok()) return hub.status();
     std::lock_guard lock((*hub)->mu);
     return (*hub)->room.enqueue({request->object_id(), core::SetSpeed{*speed}});
-  };
-  return finish(context, "SetObjectSpeed", run());
+  });
 }
 
 // --- targets ---
@@ -325,14 +308,13 @@ absl::StatusOr<std::shared_ptr<runtime::RoomHub>> find_room(const runtime::RoomR
 ::grpc::ServerUnaryReactor* RotsyncService::SetTarget(::grpc::CallbackServerContext* context,
                                                       const v1::SetTargetRequest* request,
                                                       v1::SetTargetResponse* response) {
-  auto run = [&]() -> absl::Status {
-    ROTSYNC_RETURN_IF_ERROR(check_serving());
-    ROTSYNC_RETURN_IF_ERROR(
-        codec::check_id(request->object_id(), "object_id", deps_.config.max_id_bytes));
+  return unary(context, "SetTarget", [&]() -> absl::Status {
+    ROTSYNC_RETURN_IF_ERROR(check_object_id(request->object_id()));
     if (!request->has_target()) return codec::invalid_argument("target", "is required");
     auto parsed = codec::parse_target(request->target(), "target");
     if (!parsed.ok()) return parsed.status();
-    auto hub = find_room(deps_.rooms, request->room_id(), "room_id", deps_.config.max_id_bytes);
+    ROTSYNC_RETURN_IF_ERROR(check_room_id(request->room_id()));
+    auto hub = deps_.rooms.get(request->room_id());
     if (!hub.ok()) return hub.status();
     std::lock_guard lock((*hub)->mu);
     core::Room& room = (*hub)->room;
@@ -348,8 +330,7 @@ absl::StatusOr<std::shared_ptr<runtime::RoomHub>> find_room(const runtime::RoomR
     if (parsed->resolved) codec::to_proto(*parsed->resolved, response->mutable_resolved());
     if (deps_.metrics) deps_.metrics->targets_accepted(1);
     return absl::OkStatus();
-  };
-  return finish(context, "SetTarget", run());
+  });
 }
 
 absl::Status RotsyncService::apply_targets(
@@ -402,17 +383,14 @@ absl::Status RotsyncService::apply_targets(
 ::grpc::ServerUnaryReactor* RotsyncService::BatchSetTargets(
     ::grpc::CallbackServerContext* context, const v1::BatchSetTargetsRequest* request,
     v1::BatchSetTargetsResponse* response) {
-  auto run = [&]() -> absl::Status {
-    ROTSYNC_RETURN_IF_ERROR(check_serving());
-    ROTSYNC_RETURN_IF_ERROR(
-        codec::check_id(request->room_id(), "room_id", deps_.config.max_id_bytes));
+  return unary(context, "BatchSetTargets", [&]() -> absl::Status {
+    ROTSYNC_RETURN_IF_ERROR(check_room_id(request->room_id()));
     std::size_t accepted = 0;
     ROTSYNC_RETURN_IF_ERROR(
         apply_targets(request->room_id(), request->targets(), "targets", &accepted));
     response->set_accepted_count(static_cast<std::uint32_t>(accepted));
     return absl::OkStatus();
-  };
-  return finish(context, "BatchSetTargets", run());
+  });
 }
 
 absl::StatusOr<std::shared_ptr<runtime::RoomHub>> RotsyncService::subscribe_target(

@@ -128,6 +128,13 @@ class RotsyncService final : public ServiceBase {
 
  private:
   absl::Status check_serving() const;
+  absl::Status check_room_id(const std::string& id) const;
+  absl::Status check_object_id(const std::string& id) const;
+  // Runs body() (returning absl::Status) when the server is serving, and
+  // answers with its status.
+  template <typename Body>
+  ::grpc::ServerUnaryReactor* unary(::grpc::CallbackServerContext* context, const char* method,
+                                    Body&& body);
   ::grpc::ServerUnaryReactor* finish(::grpc::CallbackServerContext* context, const char* method,
                                      const absl::Status& status);
 

@@ -69,34 +69,64 @@ class Subscription {
   RoomStreams* streams_ = nullptr;
 };
 
-class SubscribeReactor final : public ::grpc::ServerWriteReactor<::grpc::ByteBuffer>,
-                               public FrameStream::Writer {
+// What Subscribe's and Sync's reactors share: the frame writes, cancel and
+// done. `Reactor` is ServerWriteReactor<ByteBuffer> or
+// ServerBidiReactor<ByteBuffer, ByteBuffer>.
+template <typename Reactor>
+class FrameReactor : public Reactor, public FrameStream::Writer {
  public:
-  SubscribeReactor(RotsyncService& service, const ::grpc::ByteBuffer* request)
-      : service_(service),
-        stream_(std::make_shared<FrameStream>(this, service.deps().config.max_queued_frames,
-                                              service.deps().metrics)),
-        subscription_(service) {
-    const absl::Status s = start(request);
-    if (!s.ok()) stream_->request_finish(to_grpc(s));
-  }
-
   void start_write(const ::grpc::ByteBuffer& bytes) override {
     out_ = bytes;
-    StartWrite(&out_);
+    this->StartWrite(&out_);
   }
   void finish(const ::grpc::Status& status) override {
     status_ = status;
-    Finish(status);
+    this->Finish(status);
   }
   void OnWriteDone(bool ok) override { stream_->on_write_done(ok); }
   void OnCancel() override { stream_->request_finish(kCancelled); }
   void OnDone() override {
     stream_->detach();
     subscription_.end(stream_.get());
-    if (counted_) service_.close_stream("subscribe", stream_.get());
-    service_.rpc_finished("Subscribe", status_);
+    if (counted_) service_.close_stream(kind_, stream_.get());
+    service_.rpc_finished(method_, status_);
     delete this;
+  }
+
+ protected:
+  FrameReactor(RotsyncService& service, const char* kind, const char* method)
+      : service_(service),
+        stream_(std::make_shared<FrameStream>(this, service.deps().config.max_queued_frames,
+                                              service.deps().metrics)),
+        subscription_(service),
+        kind_(kind),
+        method_(method) {}
+
+  // Counts the stream against --max-streams (until OnDone).
+  absl::Status open() {
+    if (auto s = service_.open_stream(kind_, stream_); !s.ok()) return s;
+    counted_ = true;
+    return absl::OkStatus();
+  }
+
+  RotsyncService& service_;
+  std::shared_ptr<FrameStream> stream_;
+  Subscription subscription_;
+
+ private:
+  const char* const kind_;
+  const char* const method_;
+  bool counted_ = false;
+  ::grpc::ByteBuffer out_;  // the write in flight
+  ::grpc::Status status_;
+};
+
+class SubscribeReactor final : public FrameReactor<::grpc::ServerWriteReactor<::grpc::ByteBuffer>> {
+ public:
+  SubscribeReactor(RotsyncService& service, const ::grpc::ByteBuffer* request)
+      : FrameReactor(service, "subscribe", "Subscribe") {
+    const absl::Status s = start(request);
+    if (!s.ok()) stream_->request_finish(to_grpc(s));
   }
 
  private:
@@ -106,44 +136,22 @@ class SubscribeReactor final : public ::grpc::ServerWriteReactor<::grpc::ByteBuf
     auto options = codec::parse_subscribe(req, service_.deps().config.max_id_bytes,
                                           max_subscribe_ids(service_.deps().config));
     if (!options.ok()) return options.status();
-    if (auto s = service_.open_stream("subscribe", stream_); !s.ok()) return s;
-    counted_ = true;
+    if (auto s = open(); !s.ok()) return s;
     return subscription_.begin(stream_, *options);
   }
-
-  RotsyncService& service_;
-  std::shared_ptr<FrameStream> stream_;
-  Subscription subscription_;
-  bool counted_ = false;
-  ::grpc::ByteBuffer out_;  // the write in flight
-  ::grpc::Status status_;
 };
 
-class SyncReactor final : public ::grpc::ServerBidiReactor<::grpc::ByteBuffer, ::grpc::ByteBuffer>,
-                          public FrameStream::Writer {
+class SyncReactor final
+    : public FrameReactor<::grpc::ServerBidiReactor<::grpc::ByteBuffer, ::grpc::ByteBuffer>> {
  public:
-  explicit SyncReactor(RotsyncService& service)
-      : service_(service),
-        stream_(std::make_shared<FrameStream>(this, service.deps().config.max_queued_frames,
-                                              service.deps().metrics)),
-        subscription_(service) {
-    if (auto s = service_.open_stream("sync", stream_); !s.ok()) {
+  explicit SyncReactor(RotsyncService& service) : FrameReactor(service, "sync", "Sync") {
+    if (auto s = open(); !s.ok()) {
       stream_->request_finish(to_grpc(s));
       return;
     }
-    counted_ = true;
     read_next();
   }
 
-  void start_write(const ::grpc::ByteBuffer& bytes) override {
-    out_ = bytes;
-    StartWrite(&out_);
-  }
-  void finish(const ::grpc::Status& status) override {
-    status_ = status;
-    Finish(status);
-  }
-  void OnWriteDone(bool ok) override { stream_->on_write_done(ok); }
   void OnReadDone(bool ok) override {
     if (!ok) {
       // The client closed its side (or went away): the stream is over.
@@ -156,14 +164,6 @@ class SyncReactor final : public ::grpc::ServerBidiReactor<::grpc::ByteBuffer, :
       return;
     }
     read_next();
-  }
-  void OnCancel() override { stream_->request_finish(kCancelled); }
-  void OnDone() override {
-    stream_->detach();
-    subscription_.end(stream_.get());
-    if (counted_) service_.close_stream("sync", stream_.get());
-    service_.rpc_finished("Sync", status_);
-    delete this;
   }
 
  private:
@@ -199,15 +199,9 @@ class SyncReactor final : public ::grpc::ServerBidiReactor<::grpc::ByteBuffer, :
     return s.ok() ? s : in_message(s, index);
   }
 
-  RotsyncService& service_;
-  std::shared_ptr<FrameStream> stream_;
-  Subscription subscription_;
-  bool counted_ = false;
   std::uint64_t messages_ = 0;  // read so far (reactions are serialised)
   std::string room_id_;
-  ::grpc::ByteBuffer in_;   // the read in flight
-  ::grpc::ByteBuffer out_;  // the write in flight
-  ::grpc::Status status_;
+  ::grpc::ByteBuffer in_;  // the read in flight
 };
 
 class PushTargetsReactor final : public ::grpc::ServerReadReactor<v1::PushTargetsRequest>,
