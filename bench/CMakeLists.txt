@@ -8,6 +8,12 @@ target_link_libraries(rotsync_math_benchmark PRIVATE
   rotsync::math glm::glm benchmark::benchmark)
 rotsync_warnings(rotsync_math_benchmark)
 
+add_executable(rotsync_server_benchmark
+  server/frame_encoder_benchmark.cc)
+target_link_libraries(rotsync_server_benchmark PRIVATE
+  rotsync::codec benchmark::benchmark)
+rotsync_warnings(rotsync_server_benchmark)
+
 if(ROTSYNC_BUILD_TESTS)
   # Runs every benchmark for a moment on small sizes, so that the default test
   # run catches one that crashes or whose accuracy self-check reports an error
@@ -18,6 +24,12 @@ if(ROTSYNC_BUILD_TESTS)
       --benchmark_min_time=0.01
       "--benchmark_filter=/(objects:)?1000(/|$)|Hard")
   set_tests_properties(math_benchmark_smoke PROPERTIES
+    LABELS "smoke"
+    FAIL_REGULAR_EXPRESSION "ERROR OCCURRED"
+    TIMEOUT 120)
+  add_test(NAME server_benchmark_smoke
+    COMMAND rotsync_server_benchmark --benchmark_min_time=0.01 "--benchmark_filter=/100$")
+  set_tests_properties(server_benchmark_smoke PROPERTIES
     LABELS "smoke"
     FAIL_REGULAR_EXPRESSION "ERROR OCCURRED"
     TIMEOUT 120)
