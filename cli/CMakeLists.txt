@@ -3,9 +3,15 @@
 #   rotsync_cli_common  running a CLI11 app (exit statuses, one-line errors),
 #                       parsing numbers and printing math types (text, JSON);
 #                       shared by every group of subcommands.
-#   rotsync_cli_math    the `rotsync math ...` subcommands (no server needed).
+#   rotsync_cli_math    the `rotsync math ...` subcommands (no server needed):
+#                       math_commands.cc adds them, math_common.* holds what
+#                       they share, math_<subcommands>.cc one group each.
 #   rotsync_cli_rpc     the subcommands that talk to a server (create-room,
-#                       set-target, watch...), through rotsync::client.
+#                       set-target, watch...), through rotsync::client:
+#                       rpc_commands.cc adds them, rpc_common.* and
+#                       rpc_output.* hold what they share, room_commands.cc,
+#                       object_commands.cc, target_command.cc and
+#                       watch_command.cc define them.
 #   rotsync             main() only: wires the groups into one CLI11 app.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3.11 CONFIG REQUIRED)
@@ -22,12 +28,23 @@ target_link_libraries(rotsync_cli_common PUBLIC
 rotsync_warnings(rotsync_cli_common)
 
 add_library(rotsync_cli_math
-  math_commands.cc)
+  math_commands.cc
+  math_common.cc
+  math_convert_explain.cc
+  math_angle_slerp_compose.cc
+  math_between_look_at.cc
+  math_towards_rotate.cc)
 target_link_libraries(rotsync_cli_math PUBLIC rotsync_cli_common)
 rotsync_warnings(rotsync_cli_math)
 
 add_library(rotsync_cli_rpc
-  rpc_commands.cc)
+  rpc_commands.cc
+  rpc_common.cc
+  rpc_output.cc
+  room_commands.cc
+  object_commands.cc
+  target_command.cc
+  watch_command.cc)
 target_link_libraries(rotsync_cli_rpc PUBLIC rotsync_cli_common
   PRIVATE rotsync::client)
 rotsync_warnings(rotsync_cli_rpc)
