@@ -37,6 +37,8 @@ class ShutdownTest(unittest.TestCase):
             elapsed = time.monotonic() - start
             self.assertEqual(code, 0, server.stderr())
             self.assertLess(elapsed, 3.0 + 2.0, "exit within --shutdown-grace-ms (+ slack)")
+            # The streams were ended at once, not cancelled at the grace's end.
+            self.assertLess(elapsed, 2.0, "open streams held the shutdown to its grace")
             for name, r in (("subscribe", sub), ("sync", sync)):
                 code, details = r.wait_end(5)
                 self.assertEqual(code, grpc.StatusCode.UNAVAILABLE, f"{name}: {details}")

@@ -305,6 +305,36 @@ class MetricsTest(unittest.TestCase):
         finally:
             server.kill()
 
+    def test_rpcs_total_counts_streams(self):
+        server = Rotsyncd().start()
+        try:
+            stub = server.stub()
+            stub.CreateRoom(pb.CreateRoomRequest(room_id="m"))
+            stub.CreateObject(pb.CreateObjectRequest(room_id="m", object_id="a"))
+            ok = pb.PushTargetsRequest(room_id="m", targets=[pb.ObjectTarget(
+                object_id="a", target=pb.Target(quaternion=q(0, 0, 0, 1)))])
+            bad = pb.PushTargetsRequest(room_id="m", targets=[pb.ObjectTarget(
+                object_id="a", target=pb.Target(quaternion=q(0, 0, 0, 0)))])
+            self.assertEqual(stub.PushTargets(iter([ok, ok]), timeout=10).accepted_count, 2)
+            with self.assertRaises(grpc.RpcError):
+                stub.PushTargets(iter([ok, bad]), timeout=10)
+            # Subscribes, then half-closes: ends OK (after a snapshot or before).
+            for _ in stub.Sync(iter([pb.SyncRequest(subscribe=pb.SubscribeRequest(
+                    room_id="m"))]), timeout=10):
+                pass
+            # A stream is counted when it is done, just after its status is sent.
+            want = {("PushTargets", "OK"): 1, ("PushTargets", "INVALID_ARGUMENT"): 1,
+                    ("Sync", "OK"): 1}
+
+            def counted():
+                m = server.metrics()
+                return {k: metric(m, "rotsync_rpcs_total", method=k[0], code=k[1])
+                        for k in want}
+            wait_for(lambda: counted() == want, 5, f"rotsync_rpcs_total {want}")
+            self.assertEqual(metric(server.metrics(), "rotsync_targets_accepted_total"), 3)
+        finally:
+            server.kill()
+
 
 if __name__ == "__main__":
     unittest.main()

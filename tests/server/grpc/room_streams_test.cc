@@ -180,6 +180,46 @@ TEST_F(RoomStreamsTest, ALaggingSubscriberIsBoundedAndCatchesUpWithTheLatestStat
   EXPECT_EQ(slow.frames[4].tick(), c.tick() + 1);
 }
 
+// Two streams that lag from different ticks catch up in the same tick:
+// each gets the changes since its own last frame (one shared frame would
+// lose the older one's), at the tick's scheduled server time.
+TEST_F(RoomStreamsTest, StreamsLaggingFromDifferentTicksEachCatchUpFromTheirOwn) {
+  FakeWriter w1, w2;
+  auto s1 = subscribe(w1, {}, 1);
+  auto s2 = subscribe(w2, {}, 1);
+  tick();            // both snapshots in flight
+  w1.complete(*s1);  // s1 drained; s2 still writing its snapshot
+  tick();            // s1 writes it; s2 queues it (its one slot)
+  ASSERT_TRUE(room.enqueue({"a", core::Snap{about_y(40)}}).ok());
+  tick();            // "a" changes: s1 queues it; s2 drops it and lags
+  const core::Tick changed = room.last_tick();
+  tick();            // s1 drops this one and lags too
+  EXPECT_EQ(s1->frames_dropped(), 1u);
+  EXPECT_EQ(s2->frames_dropped(), 2u);
+  w1.drain(*s1);     // s1 has everything through `changed`
+  w2.drain(*s2);     // s2 only what came before it
+  ASSERT_EQ(w1.frames.back().tick(), changed);
+  ASSERT_EQ(w2.frames.back().tick(), changed - 1);
+  tick();            // both catch up now
+  ASSERT_EQ(w1.frames.back().kind(), v1::FRAME_KIND_COALESCED);
+  ASSERT_EQ(w2.frames.back().kind(), v1::FRAME_KIND_COALESCED);
+  EXPECT_EQ(w1.frames.back().objects_size(), 0) << "nothing changed after " << changed;
+  const v1::Frame c = w2.frames.back();
+  ASSERT_EQ(c.objects_size(), 1) << "\"a\" changed after s2's last frame";
+  EXPECT_EQ(c.objects(0).object_id(), "a");
+  EXPECT_FLOAT_EQ(c.objects(0).orientation().y(), static_cast<float>(about_y(40).y));
+  EXPECT_FLOAT_EQ(c.objects(0).orientation().w(), static_cast<float>(about_y(40).w));
+  // Every frame, coalesced ones too, carries its tick's scheduled time
+  // (the room started at 0; the wall clock adds nothing).
+  for (const auto* w : {&w1, &w2}) {
+    for (const v1::Frame& f : w->frames) {
+      const std::int64_t t = f.server_time().seconds() * 1'000'000'000 + f.server_time().nanos();
+      EXPECT_EQ(t, static_cast<std::int64_t>(f.tick()) * room.period().count())
+          << "kind " << f.kind() << " tick " << f.tick();
+    }
+  }
+}
+
 TEST_F(RoomStreamsTest, SubsetSubscribersSeeOnlyTheirObjects) {
   FakeWriter w;
   auto s = subscribe(w, {"b"});
