@@ -15,6 +15,13 @@
 // Use: set_kind(), then the room calls begin() / object()... / removed()...
 // / end(); then bytes(). Reusable: begin() starts over (keeping capacity).
 // Thread-safety: none (the tick thread, under the room's lock).
+//
+// The bytes are written directly in protobuf's wire format (wire_format.h),
+// exactly as SubscribeResponse::SerializeToString would write the same
+// message (fields in number order, proto3 defaults omitted, sub-messages
+// present): tests/server/codec checks them byte for byte against it. This
+// skips building a message per frame, the cost that dominates a tick with
+// many objects (docs/BENCHMARKS.md).
 #pragma once
 
 #include <cstddef>
@@ -57,9 +64,16 @@ class FrameEncoder final : public core::FrameSink {
   std::string room_id_;
   std::vector<std::string> object_ids_;
   std::optional<math::EulerSequence> euler_;
+  std::string euler_name_;  // euler_->name(), once
   WallClock clock_;
   v1::FrameKind kind_ = v1::FRAME_KIND_DELTA;
-  v1::SubscribeResponse message_;  // reused: its repeated fields keep capacity
+  core::Nanos server_time_{0};
+  // This frame's ObjectState entries (field 5) and removed ids (field 6),
+  // each with its tag, kept apart so that the bytes follow field order
+  // whatever order the room reports them in. Reused: capacity is kept.
+  std::string objects_bytes_;
+  std::string removed_bytes_;
+  std::string euler_bytes_, euler_body_;  // scratch for one object's Euler field
   std::string bytes_;
   core::Tick tick_ = 0;
   std::size_t objects_ = 0;

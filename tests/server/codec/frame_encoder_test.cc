@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -10,6 +12,7 @@
 #include "rotsync/math/euler.h"
 #include "rotsync/math/quaternion.h"
 #include "rotsync/math/validate.h"
+#include "server/codec/geometry_codec.h"
 #include "test_util.h"
 
 namespace rotsync::codec {
@@ -257,6 +260,78 @@ TEST(FrameEncoder, EncodesWhatTheRoomReports) {
   EXPECT_EQ(d.tick(), 2u);
   EXPECT_EQ(d.objects_size(), 0);
   EXPECT_EQ(removed_of(d), (std::vector<std::string>{"b"}));
+}
+
+}  // namespace
+}  // namespace rotsync::codec
+
+namespace rotsync::codec {
+namespace {
+
+// The bytes are written by hand; protobuf's own serialiser of the same
+// message is the oracle, byte for byte, over random frames with every
+// corner the wire format has: zero and negative-zero components, empty
+// frames, removals reported before objects, long ids (two-byte lengths),
+// timestamps before 1970, Euler angles with and without gimbal lock.
+TEST(FrameEncoder, BytesEqualProtobufsOwnSerialisation) {
+  std::mt19937_64 rng(20261215);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::uniform_int_distribution<int> small(0, 6);
+  const std::vector<std::optional<math::EulerSequence>> eulers = {
+      std::nullopt, *math::EulerSequence::parse("YXZ"), *math::EulerSequence::parse("zxz")};
+  for (int trial = 0; trial < 2000; ++trial) {
+    const auto& euler = eulers[static_cast<std::size_t>(trial) % eulers.size()];
+    const WallClock clock{trial % 7 == 0 ? -5'000'000'123 : 1'765'000'000'000'000'000};
+    FrameEncoder e("room-" + std::to_string(trial), {}, euler, clock);
+    const v1::FrameKind kind = static_cast<v1::FrameKind>(1 + trial % 3);
+    e.set_kind(kind);
+    const core::Tick tick = trial % 11 == 0 ? 0 : static_cast<core::Tick>(rng() >> (trial % 60));
+    const core::Nanos time(static_cast<std::int64_t>(rng() % 4'000'000'000'000ull));
+    e.begin(tick, time);
+
+    v1::SubscribeResponse want;
+    v1::Frame* f = want.mutable_frame();
+    f->set_room_id("room-" + std::to_string(trial));
+    f->set_tick(tick);
+    to_timestamp(clock.unix_nanos(time), f->mutable_server_time());
+    f->set_kind(kind);
+    const int removals = small(rng);
+    for (int i = 0; i < removals; ++i) {
+      const std::string id = "gone-" + std::to_string(i);
+      e.removed(id);
+      f->add_removed_object_ids(id);
+    }
+    const int objects = small(rng) * (trial % 5);
+    for (int i = 0; i < objects; ++i) {
+      const std::string id = std::string(static_cast<std::size_t>(1 + rng() % 200), static_cast<char>('a' + i % 26));
+      glm::quat q(u(rng), u(rng), u(rng), u(rng));
+      switch (rng() % 5) {
+        case 0: q = glm::quat(1, 0, 0, 0); break;        // identity: three zeros
+        case 1: q = glm::quat(-0.0f, 0, -0.0f, 1); break;  // negative zeros are written
+        case 2: q = about_y_90(); break;
+        case 3: q = about_x_90(); break;                   // YXZ: gimbal lock (pitch 90)
+        default: q = glm::normalize(q);
+      }
+      e.object(id, q);
+      v1::ObjectState* s = f->add_objects();
+      s->set_object_id(id);
+      to_proto(q, s->mutable_orientation());
+      if (euler) {
+        const math::EulerAngles a = math::to_euler(math::Quat(q), *euler, math::AngleUnit::kDegrees);
+        v1::EulerAngles* out = s->mutable_euler();
+        out->set_sequence(a.sequence.name());
+        out->set_first(a.angles[0]);
+        out->set_second(a.angles[1]);
+        out->set_third(a.angles[2]);
+        out->set_unit(v1::ANGLE_UNIT_DEGREES);
+        out->set_gimbal_lock(a.gimbal_lock);
+      }
+    }
+    e.end();
+    std::string expected;
+    ASSERT_TRUE(want.SerializeToString(&expected));
+    ASSERT_EQ(e.bytes(), expected) << "trial " << trial;
+  }
 }
 
 }  // namespace
