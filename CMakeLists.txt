@@ -34,6 +34,7 @@ add_subdirectory(proto)   # rotsync.v1 messages and gRPC stubs
 add_subdirectory(server)  # config, core (no gRPC), runtime, codec, metrics, grpc, rotsyncd
 add_subdirectory(client)  # the C++ client library: proto + math, not the server
 add_subdirectory(cli)     # build/bin/rotsync
+add_subdirectory(load)     # build/bin/rotsync-load
 
 if(ROTSYNC_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,86 @@
+// The parameters of one rotsync-load run, their defaults and bounds, and the
+// CLI11 flags that set them.
+//
+// Units: durations in seconds, rates in hertz (pushes: targets per second,
+// summed over every room), speeds in radians per second.
+//
+// A value type; no thread-safety concerns.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace CLI {
+class App;
+}  // namespace CLI
+
+namespace rotsync::load {
+
+enum class PushMode {
+  kSetTarget,  // one unary SetTarget per target
+  kPush,       // one PushTargets client stream per room
+  kSync,       // the subscribers are Sync streams; pushes ride on them
+};
+
+// "setTarget", "push", "sync".
+const char* push_mode_name(PushMode mode) noexcept;
+
+struct LoadOptions {
+  std::string server = "127.0.0.1:50051";
+  // The server's Prometheus endpoint (host:port, path /metrics); empty: do
+  // not scrape (the report's missed_ticks is then null).
+  std::string metrics = "127.0.0.1:9464";
+  std::uint32_t rooms = 1;
+  std::uint32_t objects = 100;      // per room
+  double turning = 1.0;             // fraction of each room's objects pushed to
+  std::uint32_t subscribers = 10;   // per room
+  std::uint32_t connections = 1;    // gRPC channels (TCP connections) in all
+  double push_rate = 100;           // targets per second, all rooms together
+  PushMode push_mode = PushMode::kSetTarget;
+  double duration_s = 10;           // measured time, after the warm-up
+  double warmup_s = 2;              // load runs, nothing is recorded
+  double tick_hz = 60;              // of the rooms it creates
+  double speed_rad_per_s = 3.0;     // max angular speed of created objects
+  std::string room_prefix = "rotsync-load-";
+  bool use_existing = false;        // rooms <prefix>0.. must exist; nothing is created
+  // Before the warm-up, give every turning object one random target
+  // (BatchSetTargets), so all of them move from the start; with a low
+  // --speed they keep moving through the run whatever the push rate.
+  bool start_turning = false;
+  std::uint64_t seed = 1;           // of the random targets
+  std::uint32_t max_in_flight = 10'000;  // unary SetTarget calls at once
+  // rotsyncd's process id on this host, to read its CPU time from /proc;
+  // 0: unknown (the report's server CPU is then null).
+  std::int64_t server_pid = 0;
+  bool progress = true;             // the once-a-second line on stderr
+  std::string json_path;
+  std::string csv_path;
+  std::string html_path;
+
+  // --sweep (load/sweep.h): empty for a single run.
+  std::string sweep;  // "subscribers" or "objects"
+  double sweep_factor = 2.0;
+  std::uint32_t sweep_max = 100'000;
+  std::uint32_t sweep_steps = 12;
+  double objective_min_fps = 0.95;      // fraction of the tick rate
+  double objective_max_gap_periods = 2.0;
+  std::uint64_t objective_max_errors = 0;
+
+  // Total subscribers and objects.
+  std::uint64_t total_subscribers() const noexcept {
+    return std::uint64_t{rooms} * subscribers;
+  }
+  std::uint64_t total_objects() const noexcept { return std::uint64_t{rooms} * objects; }
+  // Objects that get pushes, per room: round(turning * objects).
+  std::uint32_t turning_per_room() const noexcept;
+
+  // Empty when the combination is usable; else one line naming the flag.
+  std::string validate() const;
+};
+
+// Adds every flag above to `app`, bound to `options` (which must outlive
+// the parse). Bounds are checked by CLI11 at parse time; call validate()
+// after the parse for the checks that span flags.
+void add_flags(CLI::App& app, LoadOptions& options);
+
+}  // namespace rotsync::load

@@ -1,0 +1,249 @@
+// build/bin/rotsync-load against a real rotsyncd (tests/support), briefly:
+// 1 room x 50 objects, 2 subscribers, 20 pushes/s, 2 s, in each push mode.
+// It checks that the report's counts are plausible and consistent, not
+// how fast anything is (timings are not asserted; the tolerances only catch
+// a harness that counts wrong).
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "rotsync/client/client.h"
+#include "tests/support/rotsyncd_process.h"
+
+namespace {
+
+using rotsync::testing::RotsyncdProcess;
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class LoadSmoke : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(LoadSmoke, ReportIsPlausibleAndConsistent) {
+  auto server = RotsyncdProcess::start();
+  ASSERT_TRUE(server.ok()) << server.status();
+  const std::string mode = GetParam();
+  const std::string dir = ::testing::TempDir();
+  const std::string json_path = dir + "rotsync_load_smoke_" + mode + ".json";
+  const std::string csv_path = dir + "rotsync_load_smoke_" + mode + ".csv";
+  const std::string out_path = dir + "rotsync_load_smoke_" + mode + ".out";
+  constexpr double kDuration = 2.0;
+  constexpr double kTickHz = 60.0;
+  constexpr double kPushRate = 20.0;
+  const std::string command = std::string(ROTSYNC_LOAD_PATH) + " --server " +
+                              (*server)->address() + " --metrics " +
+                              (*server)->metrics_address() + " --server-pid " +
+                              std::to_string((*server)->pid()) +
+                              " --rooms 1 --objects 50 --turning 0.5 --subscribers 2"
+                              " --connections 2 --push-rate 20 --push-mode " +
+                              mode + " --duration 2 --warmup 0.5 --tick-hz 60 --json " +
+                              json_path + " --csv " + csv_path + " > " + out_path + " 2>&1";
+  const int status = std::system(command.c_str());
+  const std::string output = read_all(out_path);
+  ASSERT_TRUE(WIFEXITED(status)) << output;
+  ASSERT_EQ(WEXITSTATUS(status), 0) << output;
+
+  const nlohmann::json j = nlohmann::json::parse(read_all(json_path));
+  SCOPED_TRACE(j.dump(2));
+  EXPECT_TRUE(j["errors"].empty());
+  EXPECT_EQ(j["config"]["push_mode"], mode);
+  EXPECT_EQ(j["subscribers"].get<int>(), 2);
+  EXPECT_EQ(j["objects"].get<int>(), 50);
+  EXPECT_EQ(j["turning_objects"].get<int>(), 25);
+  EXPECT_DOUBLE_EQ(j["tick_hz"].get<double>(), kTickHz);
+  const double duration = j["duration_s"].get<double>();
+  EXPECT_NEAR(duration, kDuration, 0.05);
+
+  // Frames: about tick_hz per subscriber per second (loose: the machine is
+  // shared; a harness that double-counts or drops streams is far off).
+  const double mean_fps = j["frames_per_second_per_subscriber"]["mean"].get<double>();
+  const double min_fps = j["frames_per_second_per_subscriber"]["min"].get<double>();
+  EXPECT_GT(mean_fps, 0.75 * kTickHz);
+  EXPECT_LT(mean_fps, 1.05 * kTickHz);
+  EXPECT_GT(min_fps, 0.5 * kTickHz);
+  EXPECT_LE(min_fps, mean_fps);
+  const double frames = j["frames"].get<double>();
+  EXPECT_NEAR(frames, mean_fps * 2 * duration, 1.0);
+  // Every frame carries at most the 50 objects (50 only in a snapshot,
+  // which the warm-up has swallowed), and some carry the turning ones.
+  EXPECT_GT(j["object_updates"].get<double>(), 0);
+  EXPECT_LE(j["object_updates"].get<double>(), frames * 50);
+  EXPECT_GT(j["bytes"].get<double>(), j["object_updates"].get<double>() * 16);
+  // One gap per frame after each stream's first; the median near a tick.
+  EXPECT_GE(j["gap_ms"]["count"].get<double>(), frames - 2);
+  EXPECT_GT(j["gap_ms"]["p50"].get<double>(), 0.5 * 1000 / kTickHz);
+  EXPECT_LT(j["gap_ms"]["p50"].get<double>(), 1.5 * 1000 / kTickHz);
+  EXPECT_EQ(j["staleness_ms"]["count"].get<double>(), frames);
+
+  // Pushes: the open-loop schedule sends rate x duration of them (+-1 at
+  // the window's edges); most are seen moving by a subscriber, each by up
+  // to both subscribers.
+  const double sent = j["pushes"]["sent"].get<double>();
+  EXPECT_NEAR(sent, kPushRate * kDuration, 2);
+  const double visible = j["pushes"]["visible"].get<double>();
+  EXPECT_GE(visible, 0.8 * sent);
+  EXPECT_LE(visible, sent);
+  const double samples = j["push_to_visible_ms"]["count"].get<double>();
+  EXPECT_GE(samples, visible);
+  EXPECT_LE(samples, 2 * visible);
+  EXPECT_GT(j["push_to_visible_ms"]["p50"].get<double>(), 0);
+  // A push becomes visible at a tick boundary at the earliest; well within
+  // a second on an idle room.
+  EXPECT_LT(j["push_to_visible_ms"]["p50"].get<double>(), 1000);
+
+  // The server was scraped: no missed ticks in an idle room is not
+  // guaranteed on a shared machine, so only the shape is checked.
+  EXPECT_EQ(j["server_error"], "");
+  EXPECT_TRUE(j["missed_ticks"].is_number());
+  EXPECT_GT(j["server"]["ticks"].get<double>(), 0);
+
+  // CPU time of both processes over the measured time.
+  EXPECT_GE(j["cpu"]["server_s"].get<double>(), 0);
+  EXPECT_GE(j["cpu"]["client_s"].get<double>(), 0);
+
+  // Series: one point per second, adding up to the totals.
+  ASSERT_EQ(j["series"].size(), 2u);
+  double series_frames = 0;
+  for (const auto& p : j["series"]) series_frames += p["frames"].get<double>();
+  EXPECT_EQ(series_frames, frames);
+  const std::string csv = read_all(csv_path);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3);  // header + 2 rows
+
+  // The summary was printed and the rooms it created are gone.
+  EXPECT_NE(output.find("Summary:"), std::string::npos);
+  auto client = rotsync::client::Client::connect((*server)->address());
+  ASSERT_TRUE(client.ok());
+  auto rooms = client->list_rooms();
+  ASSERT_TRUE(rooms.ok()) << rooms.status();
+  EXPECT_TRUE(rooms->empty());
+}
+
+INSTANTIATE_TEST_SUITE_P(PushModes, LoadSmoke, ::testing::Values("setTarget", "push", "sync"),
+                         [](const ::testing::TestParamInfo<const char*>& param_info) {
+                           return std::string(param_info.param);
+                         });
+
+TEST(LoadSmokeSetup, ExistingRoomWithoutUseExistingFailsAndLeavesIt) {
+  auto server = RotsyncdProcess::start();
+  ASSERT_TRUE(server.ok()) << server.status();
+  auto client = rotsync::client::Client::connect((*server)->address());
+  ASSERT_TRUE(client.ok());
+  ASSERT_TRUE(client->create_room("taken-0", 30).ok());
+  const std::string out_path = ::testing::TempDir() + "rotsync_load_smoke_taken.out";
+  const std::string command = std::string(ROTSYNC_LOAD_PATH) + " --server " +
+                              (*server)->address() +
+                              " --metrics '' --room-prefix taken- --duration 1 --warmup 0 > " +
+                              out_path + " 2>&1";
+  const int status = std::system(command.c_str());
+  const std::string output = read_all(out_path);
+  ASSERT_TRUE(WIFEXITED(status)) << output;
+  EXPECT_EQ(WEXITSTATUS(status), 2) << output;
+  EXPECT_NE(output.find("--use-existing"), std::string::npos) << output;
+  auto room = client->get_room("taken-0");
+  EXPECT_TRUE(room.ok()) << room.status();
+}
+
+TEST(LoadSmokeSweep, RaisesSubscribersUntilTheMaximum) {
+  auto server = RotsyncdProcess::start();
+  ASSERT_TRUE(server.ok()) << server.status();
+  const std::string json_path = ::testing::TempDir() + "rotsync_load_smoke_sweep.json";
+  const std::string out_path = ::testing::TempDir() + "rotsync_load_smoke_sweep.out";
+  // A light room and a tolerant objective: every step should hold, so the
+  // sweep ends at --sweep-max (1, 2, 4).
+  const std::string command = std::string(ROTSYNC_LOAD_PATH) + " --server " +
+                              (*server)->address() + " --metrics " +
+                              (*server)->metrics_address() +
+                              " --objects 10 --subscribers 1 --push-rate 10 --duration 0.6"
+                              " --warmup 0.2 --sweep subscribers --sweep-max 4"
+                              " --objective-min-fps 0.3 --objective-max-gap 20 --no-progress"
+                              " --json " +
+                              json_path + " > " + out_path + " 2>&1";
+  const int status = std::system(command.c_str());
+  const std::string output = read_all(out_path);
+  ASSERT_TRUE(WIFEXITED(status)) << output;
+  ASSERT_EQ(WEXITSTATUS(status), 0) << output;
+  const nlohmann::json j = nlohmann::json::parse(read_all(json_path))["sweep"];
+  SCOPED_TRACE(j.dump(1));
+  EXPECT_EQ(j["dimension"], "subscribers");
+  ASSERT_EQ(j["steps"].size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto& step = j["steps"][i];
+    EXPECT_EQ(step["value"].get<int>(), 1 << i);
+    EXPECT_EQ(step["report"]["subscribers"].get<int>(), 1 << i);
+    EXPECT_TRUE(step["held"].get<bool>()) << step["why"];
+  }
+  EXPECT_EQ(j["last_held"].get<int>(), 4);
+  EXPECT_NE(output.find("Last load that held: subscribers = 4"), std::string::npos) << output;
+}
+
+TEST(LoadSmokeSetup, StartTurningMovesEveryTurningObjectInEveryFrame) {
+  auto server = RotsyncdProcess::start();
+  ASSERT_TRUE(server.ok()) << server.status();
+  const std::string json_path = ::testing::TempDir() + "rotsync_load_smoke_turning.json";
+  const std::string out_path = ::testing::TempDir() + "rotsync_load_smoke_turning.out";
+  // 0.01 rad/s: no object reaches its target during the run, and no pushes.
+  const std::string command = std::string(ROTSYNC_LOAD_PATH) + " --server " +
+                              (*server)->address() + " --metrics " +
+                              (*server)->metrics_address() +
+                              " --objects 20 --turning 0.5 --subscribers 2 --push-rate 0"
+                              " --speed 0.01 --start-turning --duration 1 --warmup 0.3"
+                              " --no-progress --json " +
+                              json_path + " > " + out_path + " 2>&1";
+  const int status = std::system(command.c_str());
+  const std::string output = read_all(out_path);
+  ASSERT_TRUE(WIFEXITED(status)) << output;
+  ASSERT_EQ(WEXITSTATUS(status), 0) << output;
+  const nlohmann::json j = nlohmann::json::parse(read_all(json_path));
+  EXPECT_EQ(j["pushes"]["sent"].get<int>(), 0);
+  const double frames = j["frames"].get<double>();
+  ASSERT_GT(frames, 0);
+  // Every delta frame carries exactly the 10 turning objects.
+  EXPECT_EQ(j["object_updates"].get<double>(), 10 * frames);
+}
+
+TEST(LoadSmokeSetup, UseExistingRunsOnTheRoomAndKeepsIt) {
+  auto server = RotsyncdProcess::start();
+  ASSERT_TRUE(server.ok()) << server.status();
+  auto client = rotsync::client::Client::connect((*server)->address());
+  ASSERT_TRUE(client.ok());
+  ASSERT_TRUE(client->create_room("mine-0", 30).ok());
+  for (int i = 0; i < 4; ++i) {
+    rotsync::client::ObjectCreate spec;
+    spec.object_id = "ship" + std::to_string(i);
+    spec.max_speed_rad_per_s = 2;
+    ASSERT_TRUE(client->create_object("mine-0", spec).ok());
+  }
+  const std::string json_path = ::testing::TempDir() + "rotsync_load_smoke_existing.json";
+  const std::string out_path = ::testing::TempDir() + "rotsync_load_smoke_existing.out";
+  const std::string command = std::string(ROTSYNC_LOAD_PATH) + " --server " +
+                              (*server)->address() + " --metrics " +
+                              (*server)->metrics_address() +
+                              " --use-existing --room-prefix mine- --subscribers 1 --push-rate 8"
+                              " --duration 1 --warmup 0.3 --json " +
+                              json_path + " > " + out_path + " 2>&1";
+  const int status = std::system(command.c_str());
+  const std::string output = read_all(out_path);
+  ASSERT_TRUE(WIFEXITED(status)) << output;
+  ASSERT_EQ(WEXITSTATUS(status), 0) << output;
+  const nlohmann::json j = nlohmann::json::parse(read_all(json_path));
+  EXPECT_EQ(j["objects"].get<int>(), 4);
+  EXPECT_DOUBLE_EQ(j["tick_hz"].get<double>(), 30);
+  EXPECT_GT(j["frames"].get<int>(), 15);
+  auto objects = client->list_objects("mine-0");
+  ASSERT_TRUE(objects.ok()) << objects.status();
+  EXPECT_EQ(objects->size(), 4u);
+}
+
+}  // namespace
