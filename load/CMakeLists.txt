@@ -3,7 +3,8 @@
 #   rotsync_load_stats  the histogram and the report (JSON, CSV, summary, HTML):
 #                       no gRPC, so the unit tests stay light
 #   rotsync_load        the harness: flags (options), the shared run state
-#                       (run_state.h), the stream reactors (streams), the
+#                       (run_state.h), the stream reactors (streams) and
+#                       their wire reader of frames (frame_wire), the
 #                       run loop with its open-loop pusher (runner), the
 #                       metrics scrape and --sweep
 #   rotsync-load        main() only: wires the flags to the run
@@ -22,6 +23,7 @@ target_link_libraries(rotsync_load_stats PUBLIC nlohmann_json::nlohmann_json)
 rotsync_warnings(rotsync_load_stats)
 
 add_library(rotsync_load
+  frame_wire.cc
   options.cc
   metrics_scrape.cc
   proc_stat.cc

@@ -206,10 +206,12 @@ class Run {
       args.SetMaxReceiveMessageSize(-1);  // snapshots of big rooms
       auto channel = grpc::CreateCustomChannel(o_.server, grpc::InsecureChannelCredentials(), args);
       stubs_.push_back(v1::RotsyncService::NewStub(channel));
+      channels_.push_back(std::move(channel));
     }
   }
 
   v1::RotsyncService::Stub& stub_for(std::size_t n) { return *stubs_[n % stubs_.size()]; }
+  grpc::Channel& channel_for(std::size_t n) { return *channels_[n % channels_.size()]; }
 
   void start_streams() {
     std::size_t n = 0;
@@ -217,12 +219,12 @@ class Run {
       for (std::uint32_t s = 0; s < o_.subscribers; ++s, ++n) {
         if (o_.push_mode == PushMode::kSync) {
           auto sub = std::make_unique<SyncStreamer>(shared_, *room);
-          sub->start(stub_for(n));
+          sub->start(channel_for(n));
           room->subscribers.push_back(sub.get());
           subscribers_.push_back(std::move(sub));
         } else {
           auto sub = std::make_unique<SubscribeReader>(shared_, *room);
-          sub->start(stub_for(n));
+          sub->start(channel_for(n));
           room->subscribers.push_back(sub.get());
           subscribers_.push_back(std::move(sub));
         }
@@ -553,6 +555,7 @@ class Run {
   std::unique_ptr<client::Client> client_;
   std::vector<std::unique_ptr<Room>> rooms_;
   std::vector<std::unique_ptr<v1::RotsyncService::Stub>> stubs_;
+  std::vector<std::shared_ptr<grpc::Channel>> channels_;  // the stubs' channels
   // Destroyed before rooms_ (declared after it): reactors refer to rooms.
   std::vector<std::unique_ptr<Subscriber>> subscribers_;
   std::vector<std::unique_ptr<TargetStreamer>> target_streams_;

@@ -1,6 +1,9 @@
 #include "load/streams.h"
 
 #include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
 
 namespace rotsync::load::internal {
 
@@ -13,30 +16,78 @@ void fill_target(v1::ObjectTarget& out, const PendingTarget& t) {
   q->set_w(static_cast<float>(t.target.w));
 }
 
-void Subscriber::on_frame(const v1::Frame& frame, std::size_t bytes) {
+std::int32_t Subscriber::slot_at(std::size_t position, std::string_view id) {
+  if (position < hint_slot_.size()) {
+    const std::int32_t hint = hint_slot_[position];
+    if (hint >= 0 ? room_.slots[static_cast<std::size_t>(hint)]->object_id == id
+                  : hint_other_id_[position] == id) {
+      return hint;
+    }
+  }
+  const auto it = room_.slot_of.find(std::string(id));
+  const std::int32_t slot = it == room_.slot_of.end() ? -1 : static_cast<std::int32_t>(it->second);
+  if (position >= hint_slot_.size()) {
+    hint_slot_.resize(position + 1, -1);
+    hint_other_id_.resize(position + 1);
+  }
+  hint_slot_[position] = slot;
+  if (slot < 0) {
+    hint_other_id_[position].assign(id);
+  } else {
+    hint_other_id_[position].clear();
+  }
+  return slot;
+}
+
+void Subscriber::on_frame(const grpc::ByteBuffer& buffer) {
+  const std::size_t bytes = buffer.Length();
+  bool ok = false;
+  slices_.clear();
+  if (buffer.Dump(&slices_).ok()) {
+    if (slices_.size() == 1) {
+      ok = on_frame_bytes(slices_[0].begin(), slices_[0].size(), bytes);
+    } else {
+      contiguous_.clear();
+      for (const grpc::Slice& s : slices_) {
+        contiguous_.append(reinterpret_cast<const char*>(s.begin()), s.size());
+      }
+      ok = on_frame_bytes(reinterpret_cast<const std::uint8_t*>(contiguous_.data()),
+                          contiguous_.size(), bytes);
+    }
+  }
+  slices_.clear();
+  if (!ok) shared_.errors.add("MALFORMED_FRAME");
+}
+
+bool Subscriber::on_frame_bytes(const std::uint8_t* data, std::size_t size, std::size_t bytes) {
   const auto now = SteadyClock::now();
   const std::int64_t now_us = steady_us(now);
   const std::int64_t wall_us = wall_now_us();
-  const std::int64_t server_us =
-      frame.server_time().seconds() * 1'000'000 + frame.server_time().nanos() / 1'000;
+  if (!reader_.parse(data, size)) return false;
+  const std::int64_t server_us = reader_.seconds() * 1'000'000 + reader_.nanos() / 1'000;
   const std::int64_t window_start = shared_.measure_start_us.load(std::memory_order_relaxed);
   const std::int64_t window_end = shared_.measure_end_us.load(std::memory_order_relaxed);
   latencies_.clear();
-  for (const v1::ObjectState& os : frame.objects()) {
-    const auto it = room_.slot_of.find(os.object_id());
-    if (it == room_.slot_of.end()) continue;
-    ObjectView& view = objects_[it->second];
-    const Quat q{os.orientation().x(), os.orientation().y(), os.orientation().z(),
-                 os.orientation().w()};
+  const std::vector<WireObject>& objects = reader_.objects();
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    // Only turning objects can have a push timed; the others are skipped
+    // without decoding their orientation.
+    const std::int32_t slot_index = slot_at(i, objects[i].id);
+    if (slot_index < 0) continue;
+    ObjectView& view = objects_[static_cast<std::size_t>(slot_index)];
+    WireQuat wq;
+    if (!FrameReader::orientation(objects[i], wq)) return false;
+    const Quat q{wq.x, wq.y, wq.z, wq.w};
+    const Quat previous{view.q.x, view.q.y, view.q.z, view.q.w};
+    PushSlot& slot = *room_.slots[static_cast<std::size_t>(slot_index)];
     PushView push;
-    if (view.known && read_slot(*room_.slots[it->second], push) && push.push_id != 0 &&
+    if (view.known && read_slot(slot, push) && push.push_id != 0 &&
         push.push_id != view.credited && push.sent_wall_us != 0 &&
         server_us >= push.sent_wall_us &&
-        abs_dot(q, push.target) > abs_dot(view.q, push.target) + 1e-9) {
+        abs_dot(q, push.target) > abs_dot(previous, push.target) + 1e-9) {
       view.credited = push.push_id;
       if (push.intended_us >= window_start && push.intended_us < window_end) {
         latencies_.push_back(positive_us(now_us - push.intended_us));
-        PushSlot& slot = *room_.slots[it->second];
         std::uint64_t seen = slot.seen_push_id.load(std::memory_order_relaxed);
         while (seen < push.push_id &&
                !slot.seen_push_id.compare_exchange_weak(seen, push.push_id)) {
@@ -44,12 +95,12 @@ void Subscriber::on_frame(const v1::Frame& frame, std::size_t bytes) {
         if (seen < push.push_id) shared_.pushes_visible.fetch_add(1, std::memory_order_relaxed);
       }
     }
-    view.q = q;
+    view.q = wq;
     view.known = true;
   }
   std::lock_guard lock(mu_);
   ++interval_.frames;
-  interval_.updates += static_cast<std::uint64_t>(frame.objects_size());
+  interval_.updates += static_cast<std::uint64_t>(objects.size());
   interval_.bytes += bytes;
   if (have_last_) interval_.gap.record(positive_us(now_us - steady_us(last_)));
   interval_.staleness.record(positive_us(wall_us - server_us));
@@ -57,6 +108,7 @@ void Subscriber::on_frame(const v1::Frame& frame, std::size_t bytes) {
   if (!have_last_) shared_.first_frames.fetch_add(1, std::memory_order_relaxed);
   have_last_ = true;
   last_ = now;
+  return true;
 }
 
 }  // namespace rotsync::load::internal

@@ -9,15 +9,18 @@
 #pragma once
 
 #include <grpcpp/grpcpp.h>
+#include <grpcpp/impl/rpc_method.h>
+#include <grpcpp/support/byte_buffer.h>
+#include <grpcpp/support/client_callback.h>
 
 #include <cstddef>
 #include <cstdint>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <vector>
 
-#include <google/protobuf/arena.h>
-
+#include "load/frame_wire.h"
 #include "load/run_state.h"
 #include "rotsync/v1/rotsync.grpc.pb.h"
 
@@ -51,9 +54,12 @@ class Subscriber {
   }
 
  protected:
-  // Reactor thread (gRPC runs one reactor's callbacks one at a time):
-  // counts the frame, its gap and staleness, and the pushes it shows.
-  void on_frame(const v1::Frame& frame, std::size_t bytes);
+  // Reactor thread (gRPC runs one reactor's callbacks one at a time): reads
+  // the raw response (SubscribeResponse or SyncResponse) with the wire
+  // reader, then counts the frame, its gap and staleness, and the pushes it
+  // shows. A malformed response counts as error MALFORMED_FRAME (not as a
+  // frame).
+  void on_frame(const grpc::ByteBuffer& buffer);
 
   // The server ended the frames (OnReadDone(false)) before teardown.
   void read_ended() {
@@ -77,12 +83,28 @@ class Subscriber {
   Room& room_;
 
  private:
+  // Kept small (32 bytes): a subscriber walks all its views every frame,
+  // and hundreds of subscribers' views do not stay in cache. The wire's
+  // floats are kept as they came (widened to double when compared).
   struct ObjectView {
-    Quat q;
+    WireQuat q;
     bool known = false;
     std::uint64_t credited = 0;  // push already measured
   };
-  std::vector<ObjectView> objects_;  // reactor thread only
+  // The turning object (index in room_.slots) an id names, -1 for none:
+  // the one at the same position of the previous frame when its id matches
+  // (a room's frames list objects in a stable order), else from
+  // room_.slot_of.
+  std::int32_t slot_at(std::size_t position, std::string_view id);
+  bool on_frame_bytes(const std::uint8_t* data, std::size_t size, std::size_t bytes);
+
+  // Reactor thread only:
+  std::vector<ObjectView> objects_;         // by slot
+  std::vector<std::int32_t> hint_slot_;     // by position in the last frame
+  std::vector<std::string> hint_other_id_;  // by position, where hint_slot_ is -1
+  FrameReader reader_;
+  std::vector<grpc::Slice> slices_;
+  std::string contiguous_;  // a frame of several slices, copied
   std::vector<std::uint64_t> latencies_;
   bool ended_early_ = false;  // reactor thread only
   std::mutex mu_;
@@ -91,53 +113,30 @@ class Subscriber {
   SteadyClock::time_point last_;
 };
 
-// The message a stream reads into, on an arena that is reset after every
-// frame. Parsing into a reused heap message frees and reallocates every
-// object's sub-messages each frame (protobuf's Clear() deletes them), which
-// made malloc the harness's top cost; an arena turns that into a bump
-// pointer and, for frames that fit the first block, no allocation at all.
-template <typename Message>
-class ArenaMessage {
- public:
-  ArenaMessage() : arena_(options(initial_, sizeof initial_)) {
-    message_ = google::protobuf::Arena::CreateMessage<Message>(&arena_);
-  }
-  ArenaMessage(const ArenaMessage&) = delete;
-  ArenaMessage& operator=(const ArenaMessage&) = delete;
-
-  Message* get() const { return message_; }
-  // Frees the previous message and returns a fresh one.
-  Message* renew() {
-    arena_.Reset();
-    message_ = google::protobuf::Arena::CreateMessage<Message>(&arena_);
-    return message_;
-  }
-
- private:
-  static google::protobuf::ArenaOptions options(char* block, std::size_t size) {
-    google::protobuf::ArenaOptions o;
-    o.initial_block = block;
-    o.initial_block_size = size;
-    o.start_block_size = 16 * 1024;
-    o.max_block_size = 256 * 1024;
-    return o;
-  }
-
-  alignas(16) char initial_[8 * 1024];  // kept across Reset(): no malloc for small frames
-  google::protobuf::Arena arena_;
-  Message* message_ = nullptr;
-};
+// The raw methods the subscribers read (frames as grpc::ByteBuffer, for the
+// wire reader); the requests are still protobuf messages.
+inline const grpc::internal::RpcMethod& subscribe_method() {
+  static const grpc::internal::RpcMethod m("/rotsync.v1.RotsyncService/Subscribe",
+                                           grpc::internal::RpcMethod::SERVER_STREAMING);
+  return m;
+}
+inline const grpc::internal::RpcMethod& sync_method() {
+  static const grpc::internal::RpcMethod m("/rotsync.v1.RotsyncService/Sync",
+                                           grpc::internal::RpcMethod::BIDI_STREAMING);
+  return m;
+}
 
 class SubscribeReader final : public Subscriber,
-                              public grpc::ClientReadReactor<v1::SubscribeResponse> {
+                              public grpc::ClientReadReactor<grpc::ByteBuffer> {
  public:
   SubscribeReader(Shared& shared, Room& room) : Subscriber(shared, room) {}
 
-  void start(v1::RotsyncService::Stub& stub) {
+  void start(grpc::ChannelInterface& channel) {
     request_.set_room_id(room_.id);
     shared_.streams.add();
-    stub.async()->Subscribe(&context_, &request_, this);
-    StartRead(response_.get());
+    grpc::internal::ClientCallbackReaderFactory<grpc::ByteBuffer>::Create(
+        &channel, subscribe_method(), &context_, &request_, this);
+    StartRead(&response_);
     StartCall();
   }
   void cancel() override { context_.TryCancel(); }
@@ -147,8 +146,9 @@ class SubscribeReader final : public Subscriber,
       read_ended();  // OnDone follows with the status
       return;
     }
-    on_frame(response_.get()->frame(), response_.get()->ByteSizeLong());
-    StartRead(response_.renew());
+    on_frame(response_);
+    response_.Clear();
+    StartRead(&response_);
   }
   void OnDone(const grpc::Status& status) override {
     on_done(status);
@@ -158,27 +158,28 @@ class SubscribeReader final : public Subscriber,
  private:
   grpc::ClientContext context_;
   v1::SubscribeRequest request_;
-  ArenaMessage<v1::SubscribeResponse> response_;
+  grpc::ByteBuffer response_;
 };
 
 // One target as the wire carries it (a quaternion, rounded to float).
 void fill_target(v1::ObjectTarget& out, const PendingTarget& t);
 
 class SyncStreamer final : public Subscriber,
-                           public grpc::ClientBidiReactor<v1::SyncRequest, v1::SyncResponse> {
+                           public grpc::ClientBidiReactor<v1::SyncRequest, grpc::ByteBuffer> {
  public:
   SyncStreamer(Shared& shared, Room& room) : Subscriber(shared, room) {}
 
-  void start(v1::RotsyncService::Stub& stub) {
+  void start(grpc::ChannelInterface& channel) {
     out_.mutable_subscribe()->set_room_id(room_.id);
     shared_.streams.add();
-    stub.async()->Sync(&context_, this);
+    grpc::internal::ClientCallbackReaderWriterFactory<v1::SyncRequest, grpc::ByteBuffer>::Create(
+        &channel, sync_method(), &context_, this);
     queue_.mark_writing();
     // The pusher thread starts writes from outside the reactions: the hold
     // keeps OnDone (after which no write may start) until teardown.
     AddHold();
     StartWrite(&out_);
-    StartRead(response_.get());
+    StartRead(&response_);
     StartCall();
   }
   // Teardown, after the pusher has stopped.
@@ -197,8 +198,9 @@ class SyncStreamer final : public Subscriber,
       read_ended();
       return;
     }
-    on_frame(response_.get()->frame(), response_.get()->ByteSizeLong());
-    StartRead(response_.renew());
+    on_frame(response_);
+    response_.Clear();
+    StartRead(&response_);
   }
   void OnWriteDone(bool ok) override {
     if (!ok) {
@@ -227,7 +229,7 @@ class SyncStreamer final : public Subscriber,
 
   grpc::ClientContext context_;
   v1::SyncRequest out_;  // the one write in flight
-  ArenaMessage<v1::SyncResponse> response_;
+  grpc::ByteBuffer response_;
   WriteQueue queue_;
 };
 

@@ -1,6 +1,7 @@
 # The load-test harness (load/).
 #   rotsync_load_histogram_test  the histogram against known streams (unit)
 #   rotsync_load_report_test     the report's JSON shape and CSV (unit)
+#   rotsync_load_frame_wire_test the frame wire reader against protobuf (unit)
 #   rotsync_load_smoke_test      a short run of build/bin/rotsync-load against
 #                                a real rotsyncd (service; only with rotsyncd)
 add_executable(rotsync_load_histogram_test histogram_test.cc)
@@ -15,6 +16,13 @@ target_link_libraries(rotsync_load_report_test PRIVATE
   rotsync_load GTest::gtest_main)
 rotsync_warnings(rotsync_load_report_test)
 gtest_discover_tests(rotsync_load_report_test
+  PROPERTIES LABELS "unit" TIMEOUT 60)
+
+add_executable(rotsync_load_frame_wire_test frame_wire_test.cc)
+target_link_libraries(rotsync_load_frame_wire_test PRIVATE
+  rotsync_load rotsync::proto GTest::gtest_main)
+rotsync_warnings(rotsync_load_frame_wire_test)
+gtest_discover_tests(rotsync_load_frame_wire_test
   PROPERTIES LABELS "unit" TIMEOUT 60)
 
 if(TARGET rotsyncd)

@@ -1,0 +1,69 @@
+// A protobuf wire reader for the frames rotsync-load measures: a
+// SubscribeResponse or SyncResponse (both `Frame frame = 1`) read straight
+// from the bytes, decoding only the frame's tick, server_time, kind, the
+// number of objects and removed ids, each object's id, and, on request, one
+// object's orientation. Everything else (room_id, euler, unknown fields) is
+// skipped by wire type. Field numbers: proto/rotsync/v1/rotsync.proto.
+//
+// Robustness: every read is bounds-checked; a malformed input (truncated
+// varint or field, a length past its message, wire types 3, 4, 6, 7, a
+// varint over 10 bytes) makes parse() return false. A known field with an
+// unexpected wire type is skipped as unknown, as protobuf does. Repeated
+// occurrences of a singular field merge as in protobuf (last scalar wins,
+// sub-messages merge). Internal to load/.
+//
+// Thread-safety: none; one reader per stream. The views returned point into
+// the parsed bytes, which must outlive them.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+namespace rotsync::load::internal {
+
+struct WireQuat {
+  float x = 0, y = 0, z = 0, w = 0;  // protobuf defaults: absent fields are 0
+};
+
+struct WireObject {
+  std::string_view id;
+  const std::uint8_t* body = nullptr;  // the ObjectState message, for orientation()
+  std::size_t size = 0;
+  // The payload of the object's only orientation field when it is 20 bytes
+  // long (four fixed32 fields), else null: orientation()'s fast path.
+  const std::uint8_t* orientation = nullptr;
+};
+
+class FrameReader {
+ public:
+  // Parses a SubscribeResponse/SyncResponse; false when malformed (then the
+  // accessors hold partial results and must not be used).
+  bool parse(const std::uint8_t* data, std::size_t size);
+
+  std::uint64_t tick() const { return tick_; }
+  std::int64_t seconds() const { return seconds_; }
+  std::int32_t nanos() const { return nanos_; }
+  std::int32_t kind() const { return kind_; }
+  std::size_t removed_count() const { return removed_; }
+  const std::vector<WireObject>& objects() const { return objects_; }
+
+  // Decodes one object's orientation (all its `orientation = 2` fields,
+  // merged); false when that part of the object is malformed.
+  static bool orientation(const WireObject& object, WireQuat& out);
+
+ private:
+  bool parse_frame(const std::uint8_t* p, const std::uint8_t* end);
+  bool parse_timestamp(const std::uint8_t* p, const std::uint8_t* end);
+  bool parse_object(const std::uint8_t* p, const std::uint8_t* end);
+
+  std::uint64_t tick_ = 0;
+  std::int64_t seconds_ = 0;
+  std::int32_t nanos_ = 0;
+  std::int32_t kind_ = 0;
+  std::size_t removed_ = 0;
+  std::vector<WireObject> objects_;  // capacity kept across frames
+};
+
+}  // namespace rotsync::load::internal
