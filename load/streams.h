@@ -114,7 +114,11 @@ class Subscriber {
 };
 
 // The raw methods the subscribers read (frames as grpc::ByteBuffer, for the
-// wire reader); the requests are still protobuf messages.
+// wire reader); the requests are still protobuf messages. gRPC 1.51's
+// generic callback stub only offers bidirectional calls, so the generated
+// stubs' own building blocks (grpc::internal::RpcMethod and the
+// ClientCallback*Factory templates, what rotsync.grpc.pb.cc calls) are
+// used directly: check them when moving to a newer gRPC.
 inline const grpc::internal::RpcMethod& subscribe_method() {
   static const grpc::internal::RpcMethod m("/rotsync.v1.RotsyncService/Subscribe",
                                            grpc::internal::RpcMethod::SERVER_STREAMING);
