@@ -115,7 +115,7 @@ class Subscriber {
 
 // The raw methods the subscribers read (frames as grpc::ByteBuffer, for the
 // wire reader); the requests are still protobuf messages. gRPC 1.51's
-// generic callback stub only offers bidirectional calls, so the generated
+// generic callback stub offers only unary and bidirectional calls, so the generated
 // stubs' own building blocks (grpc::internal::RpcMethod and the
 // ClientCallback*Factory templates, what rotsync.grpc.pb.cc calls) are
 // used directly: check them when moving to a newer gRPC.
