@@ -113,18 +113,12 @@ void FrameEncoder::end() {
   head.reserve(room_id_.size() + 40);
   if (!room_id_.empty()) wire::put_bytes(head, field::kRoomId, room_id_);
   if (tick_ != 0) wire::put_varint_field(head, field::kTick, tick_);
-  // Timestamp wants nanos in [0, 1e9) also before 1970: floor, not truncate.
-  constexpr std::int64_t kNanosPerSecond = 1'000'000'000;
-  const std::int64_t unix_nanos = clock_.unix_nanos(server_time_);
-  std::int64_t seconds = unix_nanos / kNanosPerSecond;
-  std::int64_t nanos = unix_nanos % kNanosPerSecond;
-  if (nanos < 0) {
-    nanos += kNanosPerSecond;
-    --seconds;
-  }
+  const TimestampParts t = timestamp_parts(clock_.unix_nanos(server_time_));
   std::string time;
-  if (seconds != 0) wire::put_varint_field(time, field::kSeconds, static_cast<std::uint64_t>(seconds));
-  if (nanos != 0) wire::put_varint_field(time, field::kNanos, static_cast<std::uint64_t>(nanos));
+  if (t.seconds != 0) {
+    wire::put_varint_field(time, field::kSeconds, static_cast<std::uint64_t>(t.seconds));
+  }
+  if (t.nanos != 0) wire::put_varint_field(time, field::kNanos, static_cast<std::uint64_t>(t.nanos));
   wire::put_bytes(head, field::kServerTime, time);
   if (kind_ != 0) wire::put_varint_field(head, field::kKind, static_cast<std::uint64_t>(kind_));
 

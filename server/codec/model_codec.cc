@@ -38,7 +38,7 @@ absl::Status bad_page_token(std::string_view token) {
 
 }  // namespace
 
-void to_timestamp(std::int64_t unix_nanos, google::protobuf::Timestamp* out) {
+TimestampParts timestamp_parts(std::int64_t unix_nanos) noexcept {
   constexpr std::int64_t kNanosPerSecond = 1'000'000'000;
   // Timestamp wants nanos in [0, 1e9) also before 1970: floor, not truncate.
   std::int64_t seconds = unix_nanos / kNanosPerSecond;
@@ -47,8 +47,13 @@ void to_timestamp(std::int64_t unix_nanos, google::protobuf::Timestamp* out) {
     nanos += kNanosPerSecond;
     --seconds;
   }
-  out->set_seconds(seconds);
-  out->set_nanos(static_cast<std::int32_t>(nanos));
+  return {seconds, static_cast<std::int32_t>(nanos)};
+}
+
+void to_timestamp(std::int64_t unix_nanos, google::protobuf::Timestamp* out) {
+  const TimestampParts t = timestamp_parts(unix_nanos);
+  out->set_seconds(t.seconds);
+  out->set_nanos(t.nanos);
 }
 
 absl::StatusOr<double> parse_tick_hz(double requested, double default_hz) {

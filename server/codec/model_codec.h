@@ -28,6 +28,12 @@ struct WallClock {
   }
 };
 
+// A Timestamp's two fields: nanos in [0, 1e9) also before 1970 (floor).
+struct TimestampParts {
+  std::int64_t seconds;
+  std::int32_t nanos;
+};
+TimestampParts timestamp_parts(std::int64_t unix_nanos) noexcept;
 void to_timestamp(std::int64_t unix_nanos, google::protobuf::Timestamp* out);
 
 // CreateRoomRequest.tick_hz: 0 -> default_hz; otherwise finite, within
