@@ -105,7 +105,9 @@ bool parse_quaternion(const std::uint8_t* p, const std::uint8_t* end, WireQuat& 
 
 }  // namespace
 
-bool FrameReader::parse(const std::uint8_t* data, std::size_t size) {
+bool FrameReader::parse(const std::uint8_t* data, std::size_t size, Depth depth) {
+  depth_ = depth;
+  object_count_ = 0;
   tick_ = 0;
   seconds_ = 0;
   nanos_ = 0;
@@ -145,7 +147,8 @@ bool FrameReader::parse_frame(const std::uint8_t* p, const std::uint8_t* end) {
       if (field == 3) {
         if (!parse_timestamp(b, e)) return false;
       } else if (field == 5) {
-        if (!parse_object(b, e)) return false;
+        ++object_count_;
+        if (depth_ == Depth::kObjects && !parse_object(b, e)) return false;
       } else {
         ++removed_;
       }

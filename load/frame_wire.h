@@ -12,6 +12,11 @@
 // occurrences of a singular field merge as in protobuf (last scalar wins,
 // sub-messages merge). Internal to load/.
 //
+// Two depths: kObjects lists every object (its id, and its orientation on
+// request); kCount only counts them, skipping each object's bytes by their
+// length (the frame's own structure is still checked), for subscribers that
+// measure frames, not pushes.
+//
 // Thread-safety: none; one reader per stream. The views returned point into
 // the parsed bytes, which must outlive them.
 #pragma once
@@ -38,15 +43,19 @@ struct WireObject {
 
 class FrameReader {
  public:
+  enum class Depth { kObjects, kCount };
+
   // Parses a SubscribeResponse/SyncResponse; false when malformed (then the
-  // accessors hold partial results and must not be used).
-  bool parse(const std::uint8_t* data, std::size_t size);
+  // accessors hold partial results and must not be used). With kCount,
+  // objects() stays empty and only object_count() is set.
+  bool parse(const std::uint8_t* data, std::size_t size, Depth depth = Depth::kObjects);
 
   std::uint64_t tick() const { return tick_; }
   std::int64_t seconds() const { return seconds_; }
   std::int32_t nanos() const { return nanos_; }
   std::int32_t kind() const { return kind_; }
   std::size_t removed_count() const { return removed_; }
+  std::size_t object_count() const { return object_count_; }
   const std::vector<WireObject>& objects() const { return objects_; }
 
   // Decodes one object's orientation (all its `orientation = 2` fields,
@@ -63,6 +72,8 @@ class FrameReader {
   std::int32_t nanos_ = 0;
   std::int32_t kind_ = 0;
   std::size_t removed_ = 0;
+  std::size_t object_count_ = 0;
+  Depth depth_ = Depth::kObjects;
   std::vector<WireObject> objects_;  // capacity kept across frames
 };
 

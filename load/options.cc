@@ -55,6 +55,11 @@ void add_flags(CLI::App& app, LoadOptions& o) {
   app.add_option("--subscribers", o.subscribers, "Subscriber streams per room")
       ->check(CLI::Range(0u, 100'000u))
       ->capture_default_str();
+  app.add_option("--latency-subscribers", o.latency_subscribers,
+                 "Per room, subscribers that check every frame's objects for the pushes it "
+                 "shows (push-to-visible); the others count objects without decoding them")
+      ->check(CLI::Range(0u, 100'000u))
+      ->capture_default_str();
   app.add_option("--connections", o.connections,
                  "gRPC channels (separate TCP connections) the streams are spread over")
       ->check(CLI::Range(1u, 10'000u))

@@ -34,6 +34,12 @@ struct LoadOptions {
   std::uint32_t objects = 100;      // per room
   double turning = 1.0;             // fraction of each room's objects pushed to
   std::uint32_t subscribers = 10;   // per room
+  // Per room, the subscribers that look inside every frame for the pushes
+  // it shows (push-to-visible); the others read each frame's header and
+  // count its objects without decoding them (all subscribers of a room get
+  // the same frames, so a few observers time every push, and the harness's
+  // CPU per frame stays small for the rest).
+  std::uint32_t latency_subscribers = 4;
   std::uint32_t connections = 1;    // gRPC channels (TCP connections) in all
   double push_rate = 100;           // targets per second, all rooms together
   PushMode push_mode = PushMode::kSetTarget;

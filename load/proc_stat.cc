@@ -43,4 +43,55 @@ std::optional<double> process_cpu_seconds(pid_t pid) {
                              static_cast<double>(::sysconf(_SC_CLK_TCK)));
 }
 
+namespace {
+
+// The value of a "Name:   1234 kB" line, in bytes.
+std::optional<std::uint64_t> kib_field(std::string_view status, std::string_view name) {
+  std::size_t at = 0;
+  while (at < status.size()) {
+    const std::size_t eol = std::min(status.find('\n', at), status.size());
+    std::string_view line = status.substr(at, eol - at);
+    at = eol + 1;
+    if (line.size() <= name.size() || line.substr(0, name.size()) != name ||
+        line[name.size()] != ':') {
+      continue;
+    }
+    line.remove_prefix(name.size() + 1);
+    const auto start = line.find_first_not_of(" \t");
+    if (start == std::string_view::npos) return std::nullopt;
+    line.remove_prefix(start);
+    std::uint64_t kib = 0;
+    const auto [ptr, ec] = std::from_chars(line.data(), line.data() + line.size(), kib);
+    if (ec != std::errc() || std::string_view(ptr, line.data() + line.size() - ptr) != " kB") {
+      return std::nullopt;
+    }
+    return kib * 1024;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<ProcessMemory> parse_proc_status_memory(std::string_view status) {
+  const auto rss = kib_field(status, "VmRSS");
+  const auto hwm = kib_field(status, "VmHWM");
+  if (!rss || !hwm) return std::nullopt;
+  return ProcessMemory{*rss, *hwm};
+}
+
+std::optional<ProcessMemory> process_memory(pid_t pid) {
+  const std::string path = "/proc/" + std::to_string(pid) + "/status";
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return std::nullopt;
+  std::string text;
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n <= 0) break;
+    text.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return parse_proc_status_memory(text);
+}
+
 }  // namespace rotsync::load

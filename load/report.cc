@@ -30,6 +30,7 @@ nlohmann::json config_json(const LoadOptions& o) {
           {"objects", o.objects},
           {"turning", o.turning},
           {"subscribers", o.subscribers},
+          {"latency_subscribers", o.latency_subscribers},
           {"connections", o.connections},
           {"push_rate", o.push_rate},
           {"push_mode", push_mode_name(o.push_mode)},
@@ -169,6 +170,13 @@ nlohmann::json to_json(const Report& r) {
   j["cpu"] = {{"server_s", opt(r.server_cpu_s)},
               {"client_s", opt(r.client_cpu_s)},
               {"server_ns_per_object_update", per_update}};
+  auto opt_u = [](const std::optional<std::uint64_t>& v) -> nlohmann::json {
+    if (v) return *v;
+    return nullptr;
+  };
+  j["server_memory"] = {{"rss_before_bytes", opt_u(r.server_rss_before_bytes)},
+                        {"rss_bytes", opt_u(r.server_rss_bytes)},
+                        {"peak_rss_bytes", opt_u(r.server_peak_rss_bytes)}};
   j["errors"] = nlohmann::json::object();
   for (const auto& [code, count] : r.errors) j["errors"][code] = count;
   j["series"] = nlohmann::json::array();
@@ -283,6 +291,20 @@ void print_summary(std::ostream& out, const Report& r) {
     out << "server unknown (--server-pid), ";
   }
   out << "harness " << (r.client_cpu_s ? fmt("%.2f", *r.client_cpu_s) + " s" : "unknown") << "\n";
+  if (r.server_rss_bytes) {
+    constexpr double kMiB = 1024.0 * 1024.0;
+    out << "  Server memory:   " << fmt("%.1f", static_cast<double>(*r.server_rss_bytes) / kMiB)
+        << " MiB resident at the end";
+    if (r.server_rss_before_bytes) {
+      out << " (" << fmt("%.1f", static_cast<double>(*r.server_rss_before_bytes) / kMiB)
+          << " MiB before the run)";
+    }
+    if (r.server_peak_rss_bytes) {
+      out << ", peak " << fmt("%.1f", static_cast<double>(*r.server_peak_rss_bytes) / kMiB)
+          << " MiB";
+    }
+    out << "\n";
+  }
   out << "\nLatency distribution (ms):\n";
   print_percentile_line(out, "frame gap", r.gap);
   print_percentile_line(out, "push-to-visible", r.push_to_visible);

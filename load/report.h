@@ -79,6 +79,11 @@ struct Report {
   // --server-pid) and the harness's own (to tell when it was the limit).
   std::optional<double> server_cpu_s;
   std::optional<double> client_cpu_s;
+  // rotsyncd's resident memory (with --server-pid): before the run created
+  // anything, and at the end of the measured time (streams still open).
+  std::optional<std::uint64_t> server_rss_before_bytes;
+  std::optional<std::uint64_t> server_rss_bytes;
+  std::optional<std::uint64_t> server_peak_rss_bytes;
 
   std::optional<ServerTickStats> server;  // nullopt: not scraped
   std::string server_error;               // why not, if it was asked for
@@ -114,6 +119,8 @@ struct Report {
 //       or null, server_error (string, "" when fine),
 //   cpu {server_s, client_s, server_ns_per_object_update} (null when not
 //       known),
+//   server_memory {rss_before_bytes, rss_bytes, peak_rss_bytes} (each null
+//       when not known),
 //   errors {CODE_NAME: count}, series [SeriesPoint as objects]
 nlohmann::json to_json(const Report& report);
 

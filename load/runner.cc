@@ -59,6 +59,11 @@ class Run {
                     .connect_timeout = std::chrono::milliseconds(5'000)});
     if (!client.ok()) return client.status();
     client_ = std::make_unique<client::Client>(*std::move(client));
+    if (o_.server_pid > 0) {
+      if (auto m = process_memory(static_cast<pid_t>(o_.server_pid))) {
+        report_.server_rss_before_bytes = m->rss_bytes;
+      }
+    }
     if (absl::Status s = setup(); !s.ok()) {
       cleanup_rooms();
       return s;
@@ -217,13 +222,15 @@ class Run {
     std::size_t n = 0;
     for (auto& room : rooms_) {
       for (std::uint32_t s = 0; s < o_.subscribers; ++s, ++n) {
+        const Subscriber::Depth depth = s < o_.latency_subscribers ? Subscriber::Depth::kPushes
+                                                                   : Subscriber::Depth::kFrames;
         if (o_.push_mode == PushMode::kSync) {
-          auto sub = std::make_unique<SyncStreamer>(shared_, *room);
+          auto sub = std::make_unique<SyncStreamer>(shared_, *room, depth);
           sub->start(channel_for(n));
           room->subscribers.push_back(sub.get());
           subscribers_.push_back(std::move(sub));
         } else {
-          auto sub = std::make_unique<SubscribeReader>(shared_, *room);
+          auto sub = std::make_unique<SubscribeReader>(shared_, *room, depth);
           sub->start(channel_for(n));
           room->subscribers.push_back(sub.get());
           subscribers_.push_back(std::move(sub));
@@ -473,6 +480,12 @@ class Run {
     if (server_cpu_start) {
       if (auto now = process_cpu_seconds(static_cast<pid_t>(o_.server_pid))) {
         report_.server_cpu_s = *now - *server_cpu_start;
+      }
+    }
+    if (o_.server_pid > 0) {
+      if (auto m = process_memory(static_cast<pid_t>(o_.server_pid))) {
+        report_.server_rss_bytes = m->rss_bytes;
+        report_.server_peak_rss_bytes = m->peak_rss_bytes;
       }
     }
     if (client_cpu_start) {

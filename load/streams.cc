@@ -63,7 +63,11 @@ bool Subscriber::on_frame_bytes(const std::uint8_t* data, std::size_t size, std:
   const auto now = SteadyClock::now();
   const std::int64_t now_us = steady_us(now);
   const std::int64_t wall_us = wall_now_us();
-  if (!reader_.parse(data, size)) return false;
+  if (!reader_.parse(data, size,
+                     depth_ == Depth::kPushes ? FrameReader::Depth::kObjects
+                                              : FrameReader::Depth::kCount)) {
+    return false;
+  }
   const std::int64_t server_us = reader_.seconds() * 1'000'000 + reader_.nanos() / 1'000;
   const std::int64_t window_start = shared_.measure_start_us.load(std::memory_order_relaxed);
   const std::int64_t window_end = shared_.measure_end_us.load(std::memory_order_relaxed);
@@ -100,7 +104,7 @@ bool Subscriber::on_frame_bytes(const std::uint8_t* data, std::size_t size, std:
   }
   std::lock_guard lock(mu_);
   ++interval_.frames;
-  interval_.updates += static_cast<std::uint64_t>(objects.size());
+  interval_.updates += static_cast<std::uint64_t>(reader_.object_count());
   interval_.bytes += bytes;
   if (have_last_) interval_.gap.record(positive_us(now_us - steady_us(last_)));
   interval_.staleness.record(positive_us(wall_us - server_us));

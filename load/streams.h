@@ -34,8 +34,13 @@ namespace v1 = ::rotsync::v1;
 // the reactor thread only.
 class Subscriber {
  public:
-  Subscriber(Shared& shared, Room& room) : shared_(shared), room_(room) {
-    objects_.resize(room.slots.size());
+  enum class Depth {
+    kPushes,  // also times pushes: decodes the turning objects of every frame
+    kFrames,  // frames, gaps, staleness, bytes, object counts only
+  };
+  Subscriber(Shared& shared, Room& room, Depth depth)
+      : shared_(shared), room_(room), depth_(depth) {
+    if (depth == Depth::kPushes) objects_.resize(room.slots.size());
   }
   virtual ~Subscriber() = default;
   Subscriber(const Subscriber&) = delete;
@@ -106,6 +111,7 @@ class Subscriber {
   std::vector<grpc::Slice> slices_;
   std::string contiguous_;  // a frame of several slices, copied
   std::vector<std::uint64_t> latencies_;
+  const Depth depth_;
   bool ended_early_ = false;  // reactor thread only
   std::mutex mu_;
   Interval interval_;
@@ -133,7 +139,7 @@ inline const grpc::internal::RpcMethod& sync_method() {
 class SubscribeReader final : public Subscriber,
                               public grpc::ClientReadReactor<grpc::ByteBuffer> {
  public:
-  SubscribeReader(Shared& shared, Room& room) : Subscriber(shared, room) {}
+  SubscribeReader(Shared& shared, Room& room, Depth depth) : Subscriber(shared, room, depth) {}
 
   void start(grpc::ChannelInterface& channel) {
     request_.set_room_id(room_.id);
@@ -171,7 +177,7 @@ void fill_target(v1::ObjectTarget& out, const PendingTarget& t);
 class SyncStreamer final : public Subscriber,
                            public grpc::ClientBidiReactor<v1::SyncRequest, grpc::ByteBuffer> {
  public:
-  SyncStreamer(Shared& shared, Room& room) : Subscriber(shared, room) {}
+  SyncStreamer(Shared& shared, Room& room, Depth depth) : Subscriber(shared, room, depth) {}
 
   void start(grpc::ChannelInterface& channel) {
     out_.mutable_subscribe()->set_room_id(room_.id);

@@ -66,6 +66,7 @@ void expect_same(const v1::SubscribeResponse& r, const FrameReader& reader) {
   EXPECT_EQ(reader.nanos(), f.server_time().nanos());
   EXPECT_EQ(reader.kind(), static_cast<std::int32_t>(f.kind()));
   EXPECT_EQ(reader.removed_count(), static_cast<std::size_t>(f.removed_object_ids_size()));
+  EXPECT_EQ(reader.object_count(), static_cast<std::size_t>(f.objects_size()));
   ASSERT_EQ(reader.objects().size(), static_cast<std::size_t>(f.objects_size()));
   for (int i = 0; i < f.objects_size(); ++i) {
     const WireObject& o = reader.objects()[static_cast<std::size_t>(i)];
@@ -96,6 +97,31 @@ TEST(FrameWire, RandomFramesDecodeAsProtobuf) {
     ASSERT_TRUE(s.SerializeToString(&sync_bytes));
     ASSERT_TRUE(decode(sync_bytes, reader));
     expect_same(r, reader);
+  }
+}
+
+// kCount: the same header and counts, no object list.
+TEST(FrameWire, CountDepthCountsWithoutListing) {
+  std::mt19937_64 rng(20261216);
+  FrameReader reader;
+  for (int n = 0; n < 500; ++n) {
+    const v1::SubscribeResponse r = random_response(rng);
+    std::string bytes;
+    ASSERT_TRUE(r.SerializeToString(&bytes));
+    const auto* data = reinterpret_cast<const std::uint8_t*>(bytes.data());
+    ASSERT_TRUE(reader.parse(data, bytes.size(), FrameReader::Depth::kCount)) << n;
+    const v1::Frame& f = r.frame();
+    EXPECT_EQ(reader.tick(), f.tick());
+    EXPECT_EQ(reader.seconds(), f.server_time().seconds());
+    EXPECT_EQ(reader.nanos(), f.server_time().nanos());
+    EXPECT_EQ(reader.kind(), static_cast<std::int32_t>(f.kind()));
+    EXPECT_EQ(reader.object_count(), static_cast<std::size_t>(f.objects_size()));
+    EXPECT_EQ(reader.removed_count(), static_cast<std::size_t>(f.removed_object_ids_size()));
+    EXPECT_TRUE(reader.objects().empty());
+    // A frame one byte short is still rejected at this depth.
+    if (f.objects_size() > 0) {
+      EXPECT_FALSE(reader.parse(data, bytes.size() - 1, FrameReader::Depth::kCount)) << n;
+    }
   }
 }
 

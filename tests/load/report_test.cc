@@ -60,7 +60,7 @@ TEST(Report, JsonHasTheIssueKeys) {
   }
   for (const char* key : {"server", "metrics", "rooms", "objects", "turning", "subscribers",
                           "connections", "push_rate", "push_mode", "duration_s", "warmup_s",
-                          "tick_hz", "room_prefix", "use_existing", "seed"}) {
+                          "tick_hz", "room_prefix", "use_existing", "seed", "latency_subscribers"}) {
     EXPECT_TRUE(j["config"].contains(key)) << "config." << key;
   }
   for (const char* h : {"gap_ms", "push_to_visible_ms", "staleness_ms"}) {
@@ -348,6 +348,30 @@ TEST(ProcStat, ReadsThisProcess) {
   ASSERT_TRUE(cpu.has_value());
   EXPECT_GE(*cpu, 0.0);
   EXPECT_FALSE(process_cpu_seconds(-1).has_value());
+}
+
+TEST(ProcStatus, ParsesResidentAndPeak) {
+  const char* status =
+      "Name:\trotsyncd\nVmPeak:\t  900000 kB\nVmHWM:\t    2048 kB\nVmRSS:\t    1536 kB\n"
+      "Threads:\t9\n";
+  const auto m = parse_proc_status_memory(status);
+  ASSERT_TRUE(m.has_value());
+  EXPECT_EQ(m->rss_bytes, 1536u * 1024);
+  EXPECT_EQ(m->peak_rss_bytes, 2048u * 1024);
+  EXPECT_FALSE(parse_proc_status_memory("VmRSS:\t 12 kB\n").has_value());        // no VmHWM
+  EXPECT_FALSE(parse_proc_status_memory("VmRSS:\t 12 MB\nVmHWM:\t 1 kB\n").has_value());
+  EXPECT_FALSE(parse_proc_status_memory("VmRSSX:\t 12 kB\nVmHWM:\t 1 kB\n").has_value());
+}
+
+TEST(ProcStatus, ReadsThisProcess) {
+  // 4 MiB touched: resident memory includes it.
+  std::vector<char> block(4 << 20, 1);
+  ASSERT_EQ(block[block.size() / 2], 1);
+  const auto m = process_memory(::getpid());
+  ASSERT_TRUE(m.has_value());
+  EXPECT_GE(m->rss_bytes, block.size());
+  EXPECT_GE(m->peak_rss_bytes, m->rss_bytes);
+  EXPECT_FALSE(process_memory(-1).has_value());
 }
 
 }  // namespace

@@ -47,7 +47,7 @@ TEST_P(LoadSmoke, ReportIsPlausibleAndConsistent) {
                               (*server)->metrics_address() + " --server-pid " +
                               std::to_string((*server)->pid()) +
                               " --rooms 1 --objects 50 --turning 0.5 --subscribers 2"
-                              " --connections 2 --push-rate 20 --push-mode " +
+                              " --latency-subscribers 1 --connections 2 --push-rate 20 --push-mode " +
                               mode + " --duration 2 --warmup 0.5 --tick-hz 60 --json " +
                               json_path + " --csv " + csv_path + " > " + out_path + " 2>&1";
   const int status = std::system(command.c_str());
@@ -88,16 +88,15 @@ TEST_P(LoadSmoke, ReportIsPlausibleAndConsistent) {
   EXPECT_EQ(j["staleness_ms"]["count"].get<double>(), frames);
 
   // Pushes: the open-loop schedule sends rate x duration of them (+-1 at
-  // the window's edges); most are seen moving by a subscriber, each by up
-  // to both subscribers.
+  // the window's edges); most are seen moving, each timed once by the one
+  // subscriber that checks for pushes (--latency-subscribers 1).
   const double sent = j["pushes"]["sent"].get<double>();
   EXPECT_NEAR(sent, kPushRate * kDuration, 2);
   const double visible = j["pushes"]["visible"].get<double>();
   EXPECT_GE(visible, 0.8 * sent);
   EXPECT_LE(visible, sent);
   const double samples = j["push_to_visible_ms"]["count"].get<double>();
-  EXPECT_GE(samples, visible);
-  EXPECT_LE(samples, 2 * visible);
+  EXPECT_EQ(samples, visible);
   EXPECT_GT(j["push_to_visible_ms"]["p50"].get<double>(), 0);
   // A push becomes visible at a tick boundary at the earliest; well within
   // a second on an idle room.
@@ -112,6 +111,13 @@ TEST_P(LoadSmoke, ReportIsPlausibleAndConsistent) {
   // CPU time of both processes over the measured time.
   EXPECT_GE(j["cpu"]["server_s"].get<double>(), 0);
   EXPECT_GE(j["cpu"]["client_s"].get<double>(), 0);
+  // And the server's memory: something resident before, and more once it
+  // holds the room and its streams.
+  const double rss_before = j["server_memory"]["rss_before_bytes"].get<double>();
+  const double rss = j["server_memory"]["rss_bytes"].get<double>();
+  EXPECT_GT(rss_before, 0);
+  EXPECT_GT(rss, 0);
+  EXPECT_GE(j["server_memory"]["peak_rss_bytes"].get<double>(), std::max(rss, rss_before));
 
   // Series: one point per second, adding up to the totals.
   ASSERT_EQ(j["series"].size(), 2u);
@@ -197,7 +203,8 @@ TEST(LoadSmokeSetup, StartTurningMovesEveryTurningObjectInEveryFrame) {
   const std::string command = std::string(ROTSYNC_LOAD_PATH) + " --server " +
                               (*server)->address() + " --metrics " +
                               (*server)->metrics_address() +
-                              " --objects 20 --turning 0.5 --subscribers 2 --push-rate 0"
+                              " --objects 20 --turning 0.5 --subscribers 3 --push-rate 0"
+                              " --latency-subscribers 1"
                               " --speed 0.01 --start-turning --duration 1 --warmup 0.3"
                               " --no-progress --json " +
                               json_path + " > " + out_path + " 2>&1";
@@ -209,7 +216,8 @@ TEST(LoadSmokeSetup, StartTurningMovesEveryTurningObjectInEveryFrame) {
   EXPECT_EQ(j["pushes"]["sent"].get<int>(), 0);
   const double frames = j["frames"].get<double>();
   ASSERT_GT(frames, 0);
-  // Every delta frame carries exactly the 10 turning objects.
+  // Every delta frame carries exactly the 10 turning objects, whether the
+  // subscriber decodes them (1) or only counts them (2).
   EXPECT_EQ(j["object_updates"].get<double>(), 10 * frames);
 }
 
