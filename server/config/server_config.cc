@@ -83,6 +83,11 @@ absl::Status ServerConfig::validate() const {
     return s;
   }
   if (auto s = check_range<std::uint32_t>(max_queued_frames, 1, 64, "--max-queued-frames"); !s.ok()) return s;
+  if (auto s = check_range<std::uint32_t>(idle_frame_interval_ms, 0, 3'600'000,
+                                          "--idle-frame-interval-ms");
+      !s.ok()) {
+    return s;
+  }
   static const char* const kLevels[] = {"trace", "debug", "info", "warn",
                                         "error", "critical", "off"};
   bool level_ok = false;

@@ -35,6 +35,11 @@ struct ServerConfig {
   // for a client's scheduling jitter. Frames are shared between streams, so
   // a deeper queue costs a reference per frame, not a copy.
   std::uint32_t max_queued_frames = 8;
+  // An idle stream (its room's ticks change nothing it watches) is sent an
+  // empty frame only when it has been sent nothing for this long: a
+  // heartbeat, not 60 empty writes a second per stream. Milliseconds,
+  // rounded up to whole ticks of the room; 0: an empty frame every tick.
+  std::uint32_t idle_frame_interval_ms = 1000;
   // Logging.
   std::string log_level = "info";  // trace debug info warn error critical off
   LogFormat log_format = LogFormat::kHuman;

@@ -14,12 +14,13 @@ bool FrameStream::waiting_for_snapshot() const {
   return !queue_ && !finish_status_;
 }
 
-std::optional<core::Tick> FrameStream::catch_up_since() const {
+FrameStream::Need FrameStream::need() const {
   std::lock_guard lock(mu_);
-  if (!queue_ || finish_status_ || write_in_flight_ || !queue_->needs_catch_up()) {
-    return std::nullopt;
-  }
-  return queue_->covered_through();
+  if (finish_status_) return {};
+  if (!queue_) return {Need::What::kSnapshot, 0};
+  if (!queue_->lagging()) return {};
+  if (write_in_flight_ || !queue_->needs_catch_up()) return {Need::What::kDraining, 0};
+  return {Need::What::kCatchUp, queue_->covered_through()};
 }
 
 void FrameStream::start(core::Tick tick, const ::grpc::ByteBuffer& snapshot) {
@@ -32,15 +33,20 @@ void FrameStream::start(core::Tick tick, const ::grpc::ByteBuffer& snapshot) {
   write(snapshot, FrameType::kSnapshot);
 }
 
-void FrameStream::offer(core::Tick prev_tick, core::Tick tick, const ::grpc::ByteBuffer& frame) {
+bool FrameStream::offer(core::Tick prev_tick, core::Tick tick, const ::grpc::ByteBuffer& frame) {
   std::optional<::grpc::ByteBuffer> now;
   {
     std::lock_guard lock(mu_);
-    if (!queue_ || finish_status_) return;
-    now = queue_->offer({prev_tick, tick, frame});
-    if (now) write_in_flight_ = true;
+    if (!queue_ || finish_status_) return false;
+    now = queue_->offer(prev_tick, tick, frame);
+    if (now) {
+      write_in_flight_ = true;
+    } else if (queue_->lagging()) {
+      return true;
+    }
   }
   if (now) write(*now, FrameType::kDelta);
+  return false;
 }
 
 void FrameStream::offer_catch_up(core::Tick tick, const ::grpc::ByteBuffer& frame,

@@ -15,7 +15,7 @@
 // Frames come from the room's publisher (the tick thread): the stream's
 // snapshot first (start()), then offer()ed frames in tick order, bounded by
 // a StreamQueue; a stream that falls behind is handed a catch-up frame once
-// its writes drain (catch_up_since() tells the publisher from which tick).
+// its writes drain (need() tells the publisher from which tick).
 //
 // Thread-safety: every method is thread-safe.
 #pragma once
@@ -59,14 +59,25 @@ class FrameStream {
 
   // Not yet started: waiting for its snapshot.
   bool waiting_for_snapshot() const;
-  // Lagging and drained: the tick after which the catch-up must start.
-  std::optional<core::Tick> catch_up_since() const;
+  // What the publisher must build for this stream, in one look.
+  struct Need {
+    enum class What {
+      kNothing,   // started and contiguous, or finishing
+      kSnapshot,  // not started: build its snapshot
+      kDraining,  // lagging, writes still draining: look again next tick
+      kCatchUp,   // lagging and drained: build its catch-up
+    } what = What::kNothing;
+    core::Tick since = 0;  // kCatchUp: lagging and drained; the catch-up covers (since, now]
+  };
+  Need need() const;
   // The first frame, covering everything through `tick`.
   void start(core::Tick tick, const ::grpc::ByteBuffer& snapshot);
-  // A tick's frame covering (prev_tick, tick]. Dropped (and the stream marked
-  // lagging) when the stream cannot take it.
-  void offer(core::Tick prev_tick, core::Tick tick, const ::grpc::ByteBuffer& frame);
-  // The catch-up covering (catch_up_since(), tick]: a coalesced frame or,
+  // A tick's frame covering (prev_tick, tick] (stream_queue.h). Dropped, and
+  // the stream marked lagging, when the stream cannot take it. Returns
+  // true when the stream is lagging: the publisher must look at it (need())
+  // on the following ticks until it is caught up.
+  bool offer(core::Tick prev_tick, core::Tick tick, const ::grpc::ByteBuffer& frame);
+  // The catch-up covering (need().since, tick]: a coalesced frame or,
   // when the room no longer remembers that far back, a snapshot.
   void offer_catch_up(core::Tick tick, const ::grpc::ByteBuffer& frame, FrameType type);
 

@@ -1,6 +1,7 @@
 #include "server/grpc/room_streams.h"
 
 #include <algorithm>
+#include <cmath>
 #include <tuple>
 #include <utility>
 
@@ -15,8 +16,14 @@ namespace {
 
 }  // namespace
 
-RoomStreams::RoomStreams(std::string room_id, codec::WallClock clock)
-    : room_id_(std::move(room_id)), clock_(clock) {}
+RoomStreams::RoomStreams(std::string room_id, codec::WallClock clock,
+                         core::Tick idle_frame_ticks)
+    : room_id_(std::move(room_id)), clock_(clock), idle_frame_ticks_(idle_frame_ticks) {}
+
+core::Tick RoomStreams::idle_frame_ticks(std::uint32_t idle_ms, double tick_hz) {
+  if (idle_ms == 0) return 0;
+  return static_cast<core::Tick>(std::max(1.0, std::ceil(idle_ms * tick_hz / 1000.0 - 1e-9)));
+}
 
 RoomStreams::~RoomStreams() = default;
 
@@ -37,17 +44,42 @@ bool RoomStreams::add(std::shared_ptr<FrameStream> stream,
   std::string key = kind_key(options);
   auto& kind = kinds_[key];
   if (!kind) kind = std::make_shared<Kind>(std::move(key), room_id_, options, clock_);
-  ++kind->streams;
-  subscribers_.push_back({std::move(stream), kind});
+  kind->streams.push_back(stream);
+  Subscriber s{std::move(stream), kind};
+  if (idle_frame_ticks_ > 0) {
+    if (beats_.empty()) beats_.resize(idle_frame_ticks_);
+    beats_[subscribed_ % idle_frame_ticks_].push_back(s);
+  }
+  ++subscribed_;
+  fresh_.push_back(s);
+  subscribers_.push_back(std::move(s));
   return true;
 }
+
+namespace {
+
+// Removes the entry whose stream is `stream` (order not kept).
+template <typename T, typename Get>
+void erase_stream(std::vector<T>& v, const FrameStream* stream, Get get) {
+  const auto it = std::find_if(v.begin(), v.end(), [&](const T& e) { return get(e) == stream; });
+  if (it == v.end()) return;
+  *it = std::move(v.back());
+  v.pop_back();
+}
+
+}  // namespace
 
 void RoomStreams::remove(const FrameStream* stream) {
   std::lock_guard lock(mu_);
   const auto it = std::find_if(subscribers_.begin(), subscribers_.end(),
                                [&](const Subscriber& s) { return s.stream.get() == stream; });
   if (it == subscribers_.end()) return;
-  if (--it->kind->streams == 0) kinds_.erase(it->kind->key);
+  const auto of_subscriber = [](const Subscriber& s) { return s.stream.get(); };
+  Kind& kind = *it->kind;
+  erase_stream(kind.streams, stream, [](const auto& p) { return p.get(); });
+  if (kind.streams.empty()) kinds_.erase(kind.key);
+  erase_stream(fresh_, stream, of_subscriber);
+  for (auto& bucket : beats_) erase_stream(bucket, stream, of_subscriber);
   *it = std::move(subscribers_.back());
   subscribers_.pop_back();
 }
@@ -107,6 +139,9 @@ void RoomStreams::FanOut::end() {
     k->encoder.end();
     k->frame = to_byte_buffer(k->encoder.bytes());
     k->frame_tick = k->encoder.tick();
+    k->frame_empty = k->encoder.object_count() == 0 && k->encoder.removed_count() == 0;
+    k->frame_prev_tick = k->last_change_tick;
+    if (!k->frame_empty) k->last_change_tick = k->encoder.tick();
   }
 }
 
@@ -128,18 +163,26 @@ void RoomStreams::FanOut::end() {
 }
 
 void RoomStreams::after_tick(const core::Room& room) {
-  prev_tick_ = published_any_ ? tick_ : room.last_tick();
   tick_ = room.last_tick();
-  published_any_ = true;
   prepared_.clear();
 
-  std::vector<Subscriber> waiting;
+  // Only new and lagging streams can need a frame built for them.
+  std::vector<Subscriber> look;
   {
     std::lock_guard lock(mu_);
-    for (const Subscriber& s : subscribers_) {
-      if (s.stream->waiting_for_snapshot() || s.stream->catch_up_since()) waiting.push_back(s);
-    }
+    look.swap(fresh_);
   }
+  look.insert(look.end(), std::make_move_iterator(watch_.begin()),
+              std::make_move_iterator(watch_.end()));
+  watch_.clear();
+  std::sort(look.begin(), look.end(),
+            [](const Subscriber& a, const Subscriber& b) { return a.stream < b.stream; });
+  look.erase(std::unique(look.begin(), look.end(),
+                         [](const Subscriber& a, const Subscriber& b) {
+                           return a.stream == b.stream;
+                         }),
+             look.end());
+
   // Streams of one kind that need the same frame share it: built once.
   struct Built {
     const Kind* kind;
@@ -149,11 +192,15 @@ void RoomStreams::after_tick(const core::Room& room) {
     FrameStream::FrameType type;
   };
   std::vector<Built> built;
-  for (Subscriber& s : waiting) {
-    const bool snapshot = s.stream->waiting_for_snapshot();
-    const auto since = snapshot ? std::optional<core::Tick>() : s.stream->catch_up_since();
-    if (!snapshot && !since) continue;
-    const core::Tick from = since.value_or(0);
+  for (Subscriber& s : look) {
+    const FrameStream::Need need = s.stream->need();
+    if (need.what == FrameStream::Need::What::kNothing) continue;
+    if (need.what == FrameStream::Need::What::kDraining) {
+      watch_.push_back(std::move(s));
+      continue;
+    }
+    const bool snapshot = need.what == FrameStream::Need::What::kSnapshot;
+    const core::Tick from = snapshot ? 0 : need.since;
     auto it = std::find_if(built.begin(), built.end(), [&](const Built& b) {
       return b.kind == s.kind.get() && b.snapshot == snapshot && b.since == from;
     });
@@ -171,6 +218,12 @@ void RoomStreams::after_tick(const core::Room& room) {
   }
 }
 
+void RoomStreams::offer(const Subscriber& s) {
+  const Kind& kind = *s.kind;
+  if (kind.frame_tick != tick_) return;  // kind new since sink()
+  if (s.stream->offer(kind.frame_prev_tick, tick_, kind.frame)) watch_.push_back(s);
+}
+
 void RoomStreams::publish() {
   // Snapshots and catch-ups first: they cover this tick, so the tick's
   // frame is then skipped for those streams.
@@ -184,15 +237,30 @@ void RoomStreams::publish() {
   prepared_.clear();
   if (!encoded_) return;
 
-  sending_.clear();
-  {
-    std::lock_guard lock(mu_);
-    sending_ = subscribers_;
+  // Every stream of a kind whose frame has changes (or, without idle
+  // heartbeats, of every kind); then the heartbeats due this tick. Copies
+  // are taken under mu_ and offered without it: a write may complete
+  // inline and end its stream.
+  for (const auto& kind : fan_out_.kinds) {
+    if (kind->frame_tick != tick_ || (kind->frame_empty && idle_frame_ticks_ > 0)) continue;
+    sending_.clear();
+    {
+      std::lock_guard lock(mu_);
+      for (const auto& stream : kind->streams) sending_.push_back({stream, kind});
+    }
+    for (const Subscriber& s : sending_) offer(s);
   }
-  // Without mu_: a write may complete inline and end its stream.
-  for (const Subscriber& s : sending_) {
-    if (s.kind->frame_tick != tick_) continue;  // kind new since sink()
-    s.stream->offer(prev_tick_, tick_, s.kind->frame);
+  if (idle_frame_ticks_ > 0) {
+    sending_.clear();
+    {
+      std::lock_guard lock(mu_);
+      if (!beats_.empty()) {
+        for (const Subscriber& s : beats_[tick_ % idle_frame_ticks_]) {
+          if (s.kind->frame_empty) sending_.push_back(s);
+        }
+      }
+    }
+    for (const Subscriber& s : sending_) offer(s);
   }
   sending_.clear();
 }

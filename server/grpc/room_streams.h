@@ -14,12 +14,23 @@
 // A new subscriber is sent its snapshot at the room's next tick, so the
 // snapshot and the frames after it come from the same tick sequence.
 //
+// Idle streams: a tick that changes nothing a kind of subscription watches
+// makes an empty frame, which is sent only as a heartbeat, to each stream
+// once every `idle_frame_ticks` ticks (0: to every stream every tick). The
+// streams' heartbeats are spread over that interval by order of arrival, so
+// an idle tick visits 1/idle_frame_ticks of the streams, not all of them.
+//
+// Per tick, the work is: encoding once per kind; a visit to every stream of
+// each kind whose frame has changes; the streams whose heartbeat is due;
+// new streams (snapshots); lagging ones (catch-ups).
+//
 // Thread-safety: add(), remove(), close() and finish_all() from any thread;
 // sink(), after_tick() and publish() from the tick thread only (which the
 // RoomHub's lock and TickDriver guarantee).
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -37,8 +48,12 @@ namespace rotsync::grpc_service {
 
 class RoomStreams final : public runtime::RoomPublisher {
  public:
-  RoomStreams(std::string room_id, codec::WallClock clock);
+  RoomStreams(std::string room_id, codec::WallClock clock, core::Tick idle_frame_ticks = 0);
   ~RoomStreams() override;
+
+  // The heartbeat interval in ticks of a room ticking at `tick_hz` for an
+  // idle interval of `idle_ms` milliseconds, rounded up: 0 for 0 (every tick).
+  static core::Tick idle_frame_ticks(std::uint32_t idle_ms, double tick_hz);
 
   // Subscribes `stream` with `options` (room_id already checked). False
   // when the room was closed (deleted): the caller answers NOT_FOUND.
@@ -56,7 +71,8 @@ class RoomStreams final : public runtime::RoomPublisher {
   void close() override;  // the room was deleted: streams end NOT_FOUND
 
  private:
-  // One kind of subscription: its encoder and this tick's frame.
+  struct Subscriber;
+  // One kind of subscription: its encoder, this tick's frame, its streams.
   struct Kind {
     Kind(std::string key_in, std::string room_id, const codec::SubscribeOptions& options,
          codec::WallClock clock)
@@ -64,9 +80,15 @@ class RoomStreams final : public runtime::RoomPublisher {
           encoder(std::move(room_id), options.object_ids, options.euler, clock) {}
     const std::string key;
     codec::FrameEncoder encoder;  // tick thread only
-    ::grpc::ByteBuffer frame;     // tick thread only: the last tick's frame...
-    std::optional<core::Tick> frame_tick;  // ...and its tick
-    std::size_t streams = 0;      // guarded by mu_
+    // Tick thread only: the last tick's frame, its tick, whether it is
+    // empty, and the tick it covers changes after: the kind's last tick
+    // with a change before it (so streams that skipped empty ticks chain).
+    ::grpc::ByteBuffer frame;
+    std::optional<core::Tick> frame_tick;
+    bool frame_empty = false;
+    core::Tick frame_prev_tick = 0;
+    core::Tick last_change_tick = 0;
+    std::vector<std::shared_ptr<FrameStream>> streams;  // guarded by mu_
   };
   struct Subscriber {
     std::shared_ptr<FrameStream> stream;
@@ -91,14 +113,24 @@ class RoomStreams final : public runtime::RoomPublisher {
   static std::string kind_key(const codec::SubscribeOptions& options);
   ::grpc::ByteBuffer encode_once(Kind& kind, const core::Room& room, v1::FrameKind frame_kind,
                                  core::Tick since, bool* coalesced);
+  // Offers this tick's frame of s.kind to s.stream; a stream that lags is
+  // remembered in watch_.
+  void offer(const Subscriber& s);
 
   const std::string room_id_;
   const codec::WallClock clock_;
+  const core::Tick idle_frame_ticks_;
 
   mutable std::mutex mu_;
   bool closed_ = false;                                            // guarded by mu_
   std::vector<Subscriber> subscribers_;                            // guarded by mu_
   absl::flat_hash_map<std::string, std::shared_ptr<Kind>> kinds_;  // guarded by mu_
+  // Guarded by mu_: streams added since the last tick (they need their
+  // snapshot), and with idle_frame_ticks_ > 0 every stream by heartbeat
+  // phase (tick % idle_frame_ticks_), in order of arrival.
+  std::vector<Subscriber> fresh_;
+  std::vector<std::vector<Subscriber>> beats_;
+  core::Tick subscribed_ = 0;  // streams ever added: the next phase
 
   // Tick thread only.
   FanOut fan_out_;
@@ -110,10 +142,10 @@ class RoomStreams final : public runtime::RoomPublisher {
   } null_sink_;
   bool encoded_ = false;            // this tick's frame was encoded
   core::Tick tick_ = 0;             // the last tick published
-  core::Tick prev_tick_ = 0;        // the tick published before it
-  bool published_any_ = false;
   std::vector<Prepared> prepared_;  // catch-ups and snapshots for publish()
-  std::vector<Subscriber> sending_; // publish()'s copy of subscribers_
+  // Streams to look at after the next tick: lagging ones, until caught up.
+  std::vector<Subscriber> watch_;
+  std::vector<Subscriber> sending_;  // publish()'s copy of a list under mu_
 };
 
 }  // namespace rotsync::grpc_service

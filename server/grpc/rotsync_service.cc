@@ -149,8 +149,10 @@ void RotsyncService::close_stream(const char* kind, const FrameStream* stream) {
     const std::int64_t created = unix_nanos_now();
     auto hub = deps_.rooms.create(request->room_id(), *hz, deps_.clock.now(),
                                   room_limits(deps_.config), created,
-                                  std::make_unique<RoomStreams>(request->room_id(),
-                                                                deps_.wall_clock));
+                                  std::make_unique<RoomStreams>(
+                                      request->room_id(), deps_.wall_clock,
+                                      RoomStreams::idle_frame_ticks(
+                                          deps_.config.idle_frame_interval_ms, *hz)));
     if (!hub.ok()) return hub.status();
     {
       std::lock_guard lock((*hub)->mu);

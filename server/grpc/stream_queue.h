@@ -3,9 +3,12 @@
 // A stream has at most one write in flight (gRPC's rule for a reactor) and
 // at most `max_queued` frames waiting behind it. Frames arrive from the
 // tick thread in tick order; each covers the changes of the ticks after
-// `prev_tick` through `tick`. When the stream cannot keep up, the queue
-// stops taking frames and marks itself lagging; once its writes drain, the
-// owner offers one catch-up frame that covers everything since
+// `prev_tick` through `tick`, and chains onto the stream when `prev_tick` is
+// at or before the last tick the stream covers (the publisher sets
+// `prev_tick` to the last tick before `tick` that changed anything the
+// stream watches, so a stream that skipped empty ticks still chains).
+// When the stream cannot keep up, the queue stops taking frames and marks
+// itself lagging; once its writes drain, the owner offers one catch-up frame that covers everything since
 // covered_through() (a COALESCED frame built by Room::changes_since, or a
 // snapshot), and the stream is contiguous again. Memory per stream is thus
 // bounded by max_queued + 1 frames, which are shared with every other
@@ -41,17 +44,20 @@ class StreamQueue {
       : max_queued_(max_queued), covered_through_(snapshot_tick), in_flight_(true) {}
 
   // A frame from the tick thread. Returns the payload to write now when the
-  // stream was idle.
-  std::optional<Payload> offer(Frame frame) {
-    if (frame.tick <= covered_through_) return std::nullopt;  // already covered
-    if (lagging_ || frame.prev_tick != covered_through_ || queued_.size() >= max_queued_) {
+  // stream was idle. The payload is copied only when it is kept.
+  std::optional<Payload> offer(core::Tick prev_tick, core::Tick tick, const Payload& payload) {
+    if (tick <= covered_through_) return std::nullopt;  // already covered
+    if (lagging_ || prev_tick > covered_through_ || queued_.size() >= max_queued_) {
       // Dropped: the catch-up frame will cover it.
       lagging_ = true;
       ++dropped_;
       return std::nullopt;
     }
-    covered_through_ = frame.tick;
-    return push(std::move(frame.payload));
+    covered_through_ = tick;
+    return push(payload);
+  }
+  std::optional<Payload> offer(const Frame& frame) {
+    return offer(frame.prev_tick, frame.tick, frame.payload);
   }
 
   // The lagging stream's catch-up, covering (covered_through(), frame.tick].
@@ -83,12 +89,12 @@ class StreamQueue {
   std::uint64_t coalesced() const noexcept { return coalesced_; }
 
  private:
-  std::optional<Payload> push(Payload payload) {
+  std::optional<Payload> push(const Payload& payload) {
     if (!in_flight_) {
       in_flight_ = true;
       return payload;
     }
-    queued_.push_back(std::move(payload));
+    queued_.push_back(payload);
     return std::nullopt;
   }
 

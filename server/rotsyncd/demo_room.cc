@@ -33,7 +33,10 @@ absl::StatusOr<std::unique_ptr<DemoRoom>> DemoRoom::start(
   core::RoomLimits limits;
   limits.max_objects = config.max_objects_per_room;
   auto hub = rooms.create(config.demo_room, config.tick_hz, clock.now(), limits, created,
-                          std::make_unique<grpc_service::RoomStreams>(config.demo_room, wall_clock));
+                          std::make_unique<grpc_service::RoomStreams>(
+                              config.demo_room, wall_clock,
+                              grpc_service::RoomStreams::idle_frame_ticks(
+                                  config.idle_frame_interval_ms, config.tick_hz)));
   if (!hub.ok()) return hub.status();
   {
     std::lock_guard lock((*hub)->mu);

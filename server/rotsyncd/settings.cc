@@ -165,6 +165,11 @@ std::vector<Setting> make_table() {
       "Frames a slow subscriber may have queued before it gets one coalesced frame "
       "instead.",
       1, 64, "16"));
+  t.push_back(whole<&ServerConfig::idle_frame_interval_ms>(
+      "idle-frame-interval-ms", "Limits", "MS",
+      "An idle subscriber (nothing it watches changed) gets an empty frame at most this "
+      "often, as a heartbeat; 0: every tick.",
+      0, 3'600'000, "250", "milliseconds"));
 
   t.push_back(text<&ServerConfig::log_level>(
       "log-level", "Logging", "LEVEL", "Least severe log level written.",

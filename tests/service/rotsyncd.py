@@ -296,7 +296,9 @@ class ServerTestCase(unittest.TestCase):
     # A deep per-stream queue: on a loaded test machine the Python reader may
     # lag a few ticks; that must not turn into coalesced frames here (the
     # slow-subscriber test covers those with the default depth).
-    BASE_FLAGS = ("--max-queued-frames", "64")
+    # An empty frame every tick (not the default heartbeat): these tests read
+    # tick by tick; IdleFramesTest checks the default.
+    BASE_FLAGS = ("--max-queued-frames", "64", "--idle-frame-interval-ms", "0")
     FLAGS = ()
     _counter = 0
 

@@ -104,6 +104,43 @@ class SubscribeTest(ServerTestCase):
         self.assertIn("euler_sequence", details)
 
 
+class IdleFramesTest(ServerTestCase):
+    """An idle stream gets an empty frame every --idle-frame-interval-ms (a
+    heartbeat), and every tick again once something moves."""
+    FLAGS = ("--idle-frame-interval-ms", "100")  # 5 ticks at 50 Hz
+
+    def test_heartbeats_when_idle_every_tick_when_moving(self):
+        rid = self.room(tick_hz=50)
+        self.obj(rid, "a", speed=2.0)
+        sub = self.subscribe(rid)
+        snap = sub.next()
+        self.assertEqual(snap.kind, pb.FRAME_KIND_SNAPSHOT)
+        beats = [sub.next() for _ in range(4)]
+        for f in beats:
+            self.assertEqual(f.kind, pb.FRAME_KIND_DELTA)
+            self.assertEqual(list(f.objects), [])
+        self.assertLessEqual(beats[0].tick - snap.tick, 5)
+        self.assertEqual([b.tick - a.tick for a, b in zip(beats, beats[1:])], [5, 5, 5])
+        self.stub.SetTarget(pb.SetTargetRequest(room_id=rid, object_id="a", target=pb.Target(
+            quaternion=q(*axis_angle_quat((0, 0, 1), 1.0)))))
+        moving = sub.next_with("a")
+        frames = [moving] + [sub.next() for _ in range(10)]  # 1 rad at 2 rad/s: 25 ticks
+        self.assertEqual([f.tick for f in frames], list(range(moving.tick, moving.tick + 11)))
+        self.assertTrue(all(len(f.objects) == 1 for f in frames))
+
+    def test_default_interval_is_one_second(self):
+        server = Rotsyncd("--tick-hz", "50").start()
+        self.addCleanup(server.kill)
+        stub = server.stub()
+        stub.CreateRoom(pb.CreateRoomRequest(room_id="idle"))
+        frames = []
+        for f in stub.Subscribe(pb.SubscribeRequest(room_id="idle"), timeout=10):
+            frames.append(f.frame)
+            if len(frames) == 3:
+                break
+        self.assertEqual(frames[2].tick - frames[1].tick, 50)
+
+
 class SyncTest(ServerTestCase):
     def setUp(self):
         self.rid = self.room(tick_hz=60)

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <map>
+#include <set>
 #include <memory>
 #include <string>
 #include <vector>
@@ -289,6 +290,71 @@ TEST_F(RoomStreamsTest, NoSubscribersNoEncodingAndRemovedStreamsGetNothing) {
   EXPECT_EQ(streams.subscriber_count(), 0u);
   tick();
   EXPECT_TRUE(w.frames.empty());
+}
+
+// Heartbeats: with an idle interval of 4 ticks, idle streams get an empty
+// frame every 4 ticks, their phases spread by order of arrival, and frames
+// with changes every tick, chaining onto the heartbeats.
+TEST(RoomStreamsIdle, IntervalInTicksRoundsUp) {
+  EXPECT_EQ(RoomStreams::idle_frame_ticks(0, 60), 0u);
+  EXPECT_EQ(RoomStreams::idle_frame_ticks(1000, 60), 60u);
+  EXPECT_EQ(RoomStreams::idle_frame_ticks(100, 50), 5u);
+  EXPECT_EQ(RoomStreams::idle_frame_ticks(101, 50), 6u);
+  EXPECT_EQ(RoomStreams::idle_frame_ticks(1, 60), 1u);
+}
+
+TEST(RoomStreamsIdle, IdleStreamsBeatEveryIntervalInStaggeredTicks) {
+  core::Room room("r", 60, nanoseconds(0));
+  core::ObjectSpec spec;
+  spec.id = "a";
+  spec.max_speed_rad_per_s = 1.0;
+  ASSERT_TRUE(room.create_object(spec).ok());
+  RoomStreams streams("r", codec::WallClock{0}, 4);
+  FakeWriter w[4];
+  std::vector<std::shared_ptr<FrameStream>> s;
+  for (FakeWriter& writer : w) {
+    s.push_back(std::make_shared<FrameStream>(&writer, 2, nullptr));
+    codec::SubscribeOptions o;
+    o.room_id = "r";
+    ASSERT_TRUE(streams.add(s.back(), o));
+  }
+  nanoseconds now{0};
+  auto tick = [&] {
+    ASSERT_TRUE(room.tick_if_due(now, streams.sink()).has_value());
+    streams.after_tick(room);
+    streams.publish();
+    for (int i = 0; i < 4; ++i) w[i].drain(*s[static_cast<std::size_t>(i)]);
+    now += room.period();
+  };
+  for (int t = 0; t < 17; ++t) tick();  // ticks 1..17: snapshot at 1, all idle
+  std::set<std::uint64_t> first_beats;
+  for (int i = 0; i < 4; ++i) {
+    SCOPED_TRACE(i);
+    ASSERT_GE(w[i].frames.size(), 4u);
+    EXPECT_EQ(w[i].frames[0].kind(), v1::FRAME_KIND_SNAPSHOT);
+    for (std::size_t f = 1; f < w[i].frames.size(); ++f) {
+      EXPECT_EQ(w[i].frames[f].objects_size(), 0);
+      if (f > 1) {
+        EXPECT_EQ(w[i].frames[f].tick() - w[i].frames[f - 1].tick(), 4u);
+      }
+    }
+    first_beats.insert(w[i].frames[1].tick());
+  }
+  EXPECT_EQ(first_beats.size(), 4u) << "the four streams beat in four different ticks";
+  // A change reaches every stream in its tick, then the streams are idle again.
+  const std::size_t before = w[0].frames.size();
+  ASSERT_TRUE(room.enqueue({"a", core::AbsoluteTarget{about_y(2)}}).ok());
+  for (int t = 0; t < 3; ++t) tick();  // 2 degrees at ~0.95 per tick: 3 ticks
+  ASSERT_GE(w[0].frames.size(), before + 3);
+  for (std::size_t f = before; f < before + 3; ++f) {
+    // DELTA: the frame after idle ticks chains (a lagging stream would get
+    // a COALESCED catch-up instead).
+    EXPECT_EQ(w[0].frames[f].kind(), v1::FRAME_KIND_DELTA);
+    EXPECT_EQ(w[0].frames[f].objects_size(), 1);
+    EXPECT_EQ(w[0].frames[f].tick(), w[0].frames[before].tick() + (f - before));
+  }
+  for (int t = 0; t < 8; ++t) tick();
+  EXPECT_EQ(w[0].frames.size(), before + 3 + 2) << "idle again: a beat every 4 ticks";
 }
 
 }  // namespace

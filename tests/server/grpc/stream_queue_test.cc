@@ -72,5 +72,17 @@ TEST(StreamQueue, FramesAlreadyCoveredAreIgnored) {
   EXPECT_EQ(q.dropped(), 0u);
 }
 
+TEST(StreamQueue, AFrameChainsWhenNothingChangedSinceItsPrevTick) {
+  Queue q(4, 10);
+  ASSERT_FALSE(q.write_done().has_value());
+  // The stream skipped ticks 11..14 (nothing changed, no frame was sent);
+  // the frame of tick 15 covers changes after tick 8, the last change.
+  EXPECT_EQ(q.offer(delta(8, 15)), 15u);
+  EXPECT_FALSE(q.lagging());
+  ASSERT_FALSE(q.write_done().has_value());
+  EXPECT_EQ(q.offer(delta(15, 16)), 16u);
+  EXPECT_EQ(q.covered_through(), 16u);
+}
+
 }  // namespace
 }  // namespace rotsync::grpc_service

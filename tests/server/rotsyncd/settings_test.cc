@@ -72,7 +72,7 @@ TEST(SettingsTable, FlagAndEnvironmentNames) {
 TEST(SettingsTable, EveryServerConfigFieldHasARow) {
   // One row per field: if a field is added without a row, this count (kept
   // next to ServerConfig's field list by hand) is the reminder.
-  EXPECT_EQ(settings().size(), 15u);
+  EXPECT_EQ(settings().size(), 16u);
 }
 
 TEST(SettingsTable, DefaultsAndExamplesAreValidAndDiffer) {
