@@ -1,6 +1,7 @@
 #include "load/frame_wire.h"
 
 #include <cstring>
+#include <string>
 
 namespace rotsync::load::internal {
 namespace {
@@ -103,7 +104,157 @@ bool parse_quaternion(const std::uint8_t* p, const std::uint8_t* end, WireQuat& 
   return true;
 }
 
+// Reads across pieces, never past an absolute limit (the end of the message
+// being read), the way the contiguous reader never reads past `end`.
+class PieceCursor {
+ public:
+  PieceCursor(const FrameReader::Piece* pieces, std::size_t n) : piece_(pieces), left_(n) {
+    for (std::size_t i = 0; i < n; ++i) total_ += pieces[i].size;
+    limit_ = total_;
+    enter();
+  }
+  std::uint64_t pos() const { return pos_; }
+  std::uint64_t total() const { return total_; }
+  std::uint64_t limit() const { return limit_; }
+  void set_limit(std::uint64_t limit) { limit_ = limit; }
+
+  bool byte(std::uint8_t& b) {
+    if (pos_ >= limit_) return false;
+    while (p_ == end_) next_piece();
+    b = *p_++;
+    ++pos_;
+    return true;
+  }
+  bool varint(std::uint64_t& v) {
+    std::uint64_t result = 0;
+    for (int shift = 0; shift < 70; shift += 7) {
+      std::uint8_t b = 0;
+      if (!byte(b)) return false;
+      result |= static_cast<std::uint64_t>(b & 0x7f) << shift;
+      if ((b & 0x80) == 0) {
+        v = result;
+        return true;
+      }
+    }
+    return false;
+  }
+  bool tag(std::uint32_t& field, std::uint32_t& type) {
+    std::uint64_t t = 0;
+    if (!varint(t) || t > 0xffffffffu) return false;
+    field = static_cast<std::uint32_t>(t >> 3);
+    type = static_cast<std::uint32_t>(t & 7);
+    return field != 0;
+  }
+  // A length-delimited field's length, checked against the limit.
+  bool len(std::uint64_t& n) { return varint(n) && n <= limit_ - pos_; }
+  bool skip(std::uint64_t n) {
+    if (n > limit_ - pos_) return false;
+    pos_ += n;
+    while (n > static_cast<std::uint64_t>(end_ - p_)) {
+      n -= static_cast<std::uint64_t>(end_ - p_);
+      next_piece();
+    }
+    p_ += n;
+    return true;
+  }
+  bool copy(std::uint64_t n, std::string& out) {
+    out.clear();
+    for (std::uint64_t i = 0; i < n; ++i) {
+      std::uint8_t b = 0;
+      if (!byte(b)) return false;
+      out.push_back(static_cast<char>(b));
+    }
+    return true;
+  }
+  bool skip_value(std::uint32_t type) {
+    std::uint64_t v = 0;
+    switch (type) {
+      case kVarint:
+        return varint(v);
+      case kFixed64:
+        return skip(8);
+      case kLen:
+        return len(v) && skip(v);
+      case kFixed32:
+        return skip(4);
+      default:
+        return false;
+    }
+  }
+
+ private:
+  void enter() {
+    if (left_ > 0) {
+      p_ = piece_->data;
+      end_ = piece_->data + piece_->size;
+    }
+  }
+  // Only called while bytes remain (pos_ < total_), so a next piece exists.
+  void next_piece() {
+    ++piece_;
+    --left_;
+    enter();
+  }
+
+  const FrameReader::Piece* piece_;
+  std::size_t left_;
+  const std::uint8_t* p_ = nullptr;
+  const std::uint8_t* end_ = nullptr;
+  std::uint64_t pos_ = 0;
+  std::uint64_t total_ = 0;
+  std::uint64_t limit_ = 0;
+};
+
 }  // namespace
+
+bool FrameReader::count_pieces(const Piece* pieces, std::size_t n) {
+  depth_ = Depth::kCount;
+  object_count_ = 0;
+  tick_ = 0;
+  seconds_ = 0;
+  nanos_ = 0;
+  kind_ = 0;
+  removed_ = 0;
+  objects_.clear();
+  PieceCursor c(pieces, n);
+  std::string scratch;
+  while (c.pos() < c.total()) {
+    std::uint32_t field = 0, type = 0;
+    if (!c.tag(field, type)) return false;
+    if (field != 1 || type != kLen) {
+      if (!c.skip_value(type)) return false;
+      continue;
+    }
+    std::uint64_t frame_len = 0;
+    if (!c.len(frame_len)) return false;
+    const std::uint64_t frame_end = c.pos() + frame_len;
+    c.set_limit(frame_end);
+    while (c.pos() < frame_end) {
+      if (!c.tag(field, type)) return false;
+      std::uint64_t v = 0;
+      if (field == 2 && type == kVarint) {
+        if (!c.varint(tick_)) return false;
+      } else if (field == 4 && type == kVarint) {
+        if (!c.varint(v)) return false;
+        kind_ = static_cast<std::int32_t>(static_cast<std::uint32_t>(v));
+      } else if ((field == 3 || field == 5 || field == 6) && type == kLen) {
+        if (!c.len(v)) return false;
+        if (field == 3) {
+          if (!c.copy(v, scratch)) return false;
+          const auto* b = reinterpret_cast<const std::uint8_t*>(scratch.data());
+          if (!parse_timestamp(b, b + scratch.size())) return false;
+        } else {
+          ++(field == 5 ? object_count_ : removed_);
+          if (!c.skip(v)) return false;
+        }
+      } else if (!c.skip_value(type)) {
+        return false;
+      }
+    }
+    c.set_limit(c.total());
+  }
+  return true;
+}
 
 bool FrameReader::parse(const std::uint8_t* data, std::size_t size, Depth depth) {
   depth_ = depth;

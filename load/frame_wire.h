@@ -50,6 +50,15 @@ class FrameReader {
   // objects() stays empty and only object_count() is set.
   bool parse(const std::uint8_t* data, std::size_t size, Depth depth = Depth::kObjects);
 
+  // kCount straight from a message split in pieces (gRPC hands a frame over
+  // as several slices), without joining them: the same results as parse()
+  // of the joined bytes at kCount, including which inputs are malformed.
+  struct Piece {
+    const std::uint8_t* data;
+    std::size_t size;
+  };
+  bool count_pieces(const Piece* pieces, std::size_t n);
+
   std::uint64_t tick() const { return tick_; }
   std::int64_t seconds() const { return seconds_; }
   std::int32_t nanos() const { return nanos_; }

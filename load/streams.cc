@@ -40,18 +40,25 @@ std::int32_t Subscriber::slot_at(std::size_t position, std::string_view id) {
 }
 
 void Subscriber::on_frame(const grpc::ByteBuffer& buffer) {
+  const Arrival at{SteadyClock::now(), wall_now_us()};
   const std::size_t bytes = buffer.Length();
   bool ok = false;
   slices_.clear();
   if (buffer.Dump(&slices_).ok()) {
-    if (slices_.size() == 1) {
-      ok = on_frame_bytes(slices_[0].begin(), slices_[0].size(), bytes);
+    if (depth_ == Depth::kFrames) {
+      // Counting needs no contiguous copy: read the slices as they are.
+      pieces_.clear();
+      for (const grpc::Slice& s : slices_) pieces_.push_back({s.begin(), s.size()});
+      ok = reader_.count_pieces(pieces_.data(), pieces_.size());
+      if (ok) record(at, bytes);
+    } else if (slices_.size() == 1) {
+      ok = on_frame_bytes(at, slices_[0].begin(), slices_[0].size(), bytes);
     } else {
       contiguous_.clear();
       for (const grpc::Slice& s : slices_) {
         contiguous_.append(reinterpret_cast<const char*>(s.begin()), s.size());
       }
-      ok = on_frame_bytes(reinterpret_cast<const std::uint8_t*>(contiguous_.data()),
+      ok = on_frame_bytes(at, reinterpret_cast<const std::uint8_t*>(contiguous_.data()),
                           contiguous_.size(), bytes);
     }
   }
@@ -59,15 +66,10 @@ void Subscriber::on_frame(const grpc::ByteBuffer& buffer) {
   if (!ok) shared_.errors.add("MALFORMED_FRAME");
 }
 
-bool Subscriber::on_frame_bytes(const std::uint8_t* data, std::size_t size, std::size_t bytes) {
-  const auto now = SteadyClock::now();
-  const std::int64_t now_us = steady_us(now);
-  const std::int64_t wall_us = wall_now_us();
-  if (!reader_.parse(data, size,
-                     depth_ == Depth::kPushes ? FrameReader::Depth::kObjects
-                                              : FrameReader::Depth::kCount)) {
-    return false;
-  }
+bool Subscriber::on_frame_bytes(const Arrival& at, const std::uint8_t* data, std::size_t size,
+                                std::size_t bytes) {
+  const std::int64_t now_us = steady_us(at.steady);
+  if (!reader_.parse(data, size, FrameReader::Depth::kObjects)) return false;
   const std::int64_t server_us = reader_.seconds() * 1'000'000 + reader_.nanos() / 1'000;
   const std::int64_t window_start = shared_.measure_start_us.load(std::memory_order_relaxed);
   const std::int64_t window_end = shared_.measure_end_us.load(std::memory_order_relaxed);
@@ -102,17 +104,23 @@ bool Subscriber::on_frame_bytes(const std::uint8_t* data, std::size_t size, std:
     view.q = wq;
     view.known = true;
   }
+  record(at, bytes);
+  return true;
+}
+
+void Subscriber::record(const Arrival& at, std::size_t bytes) {
+  const std::int64_t now_us = steady_us(at.steady);
+  const std::int64_t server_us = reader_.seconds() * 1'000'000 + reader_.nanos() / 1'000;
   std::lock_guard lock(mu_);
   ++interval_.frames;
   interval_.updates += static_cast<std::uint64_t>(reader_.object_count());
   interval_.bytes += bytes;
   if (have_last_) interval_.gap.record(positive_us(now_us - steady_us(last_)));
-  interval_.staleness.record(positive_us(wall_us - server_us));
+  interval_.staleness.record(positive_us(at.wall_us - server_us));
   for (std::uint64_t l : latencies_) interval_.push_to_visible.record(l);
   if (!have_last_) shared_.first_frames.fetch_add(1, std::memory_order_relaxed);
   have_last_ = true;
-  last_ = now;
-  return true;
+  last_ = at.steady;
 }
 
 }  // namespace rotsync::load::internal

@@ -101,7 +101,15 @@ class Subscriber {
   // (a room's frames list objects in a stable order), else from
   // room_.slot_of.
   std::int32_t slot_at(std::size_t position, std::string_view id);
-  bool on_frame_bytes(const std::uint8_t* data, std::size_t size, std::size_t bytes);
+  struct Arrival {
+    SteadyClock::time_point steady;
+    std::int64_t wall_us;
+  };
+  // kPushes: decodes the frame's objects and times the pushes it shows.
+  bool on_frame_bytes(const Arrival& at, const std::uint8_t* data, std::size_t size,
+                      std::size_t bytes);
+  // Counts the frame reader_ holds (and latencies_) into interval_.
+  void record(const Arrival& at, std::size_t bytes);
 
   // Reactor thread only:
   std::vector<ObjectView> objects_;         // by slot
@@ -109,7 +117,8 @@ class Subscriber {
   std::vector<std::string> hint_other_id_;  // by position, where hint_slot_ is -1
   FrameReader reader_;
   std::vector<grpc::Slice> slices_;
-  std::string contiguous_;  // a frame of several slices, copied
+  std::vector<FrameReader::Piece> pieces_;
+  std::string contiguous_;  // a frame of several slices, copied (kPushes)
   std::vector<std::uint64_t> latencies_;
   const Depth depth_;
   bool ended_early_ = false;  // reactor thread only

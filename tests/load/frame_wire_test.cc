@@ -166,6 +166,60 @@ TEST(FrameWire, UnknownFieldsAreSkipped) {
   }
 }
 
+// count_pieces() over random splits (empty pieces included) agrees with
+// parse() at kCount of the joined bytes: on valid frames with unknown
+// fields, and on truncated and corrupted ones (same accept/reject).
+TEST(FrameWire, PiecesCountAsTheJoinedBytes) {
+  std::mt19937_64 rng(20261217);
+  FrameReader joined;
+  FrameReader pieced;
+  int rejected = 0;
+  for (int n = 0; n < 3000; ++n) {
+    v1::SubscribeResponse r = random_response(rng);
+    if (n % 3 == 0) {
+      add_unknown_fields(r, rng);
+      add_unknown_fields(*r.mutable_frame(), rng);
+      add_unknown_fields(*r.mutable_frame()->mutable_server_time(), rng);
+    }
+    std::string bytes;
+    ASSERT_TRUE(r.SerializeToString(&bytes));
+    if (n % 4 == 1 && !bytes.empty()) bytes.resize(rng() % bytes.size());  // truncated
+    if (n % 4 == 2 && !bytes.empty()) bytes[rng() % bytes.size()] = static_cast<char>(rng());
+    // Each piece its own copy, so a read past a piece is out of bounds.
+    std::vector<std::string> parts;
+    std::size_t at = 0;
+    const int cuts = static_cast<int>(rng() % 6);
+    for (int k = 0; k < cuts; ++k) {
+      const std::size_t len = bytes.empty() ? 0 : rng() % (bytes.size() - at + 1);
+      parts.push_back(bytes.substr(at, len));
+      at += len;
+    }
+    parts.push_back(bytes.substr(at));
+    std::vector<FrameReader::Piece> pieces;
+    for (const std::string& part : parts) {
+      pieces.push_back({reinterpret_cast<const std::uint8_t*>(part.data()), part.size()});
+    }
+    const bool ok_joined = joined.parse(reinterpret_cast<const std::uint8_t*>(bytes.data()),
+                                        bytes.size(), FrameReader::Depth::kCount);
+    const bool ok_pieced = pieced.count_pieces(pieces.data(), pieces.size());
+    ASSERT_EQ(ok_pieced, ok_joined) << n;
+    if (!ok_joined) {
+      ++rejected;
+      continue;
+    }
+    EXPECT_EQ(pieced.tick(), joined.tick()) << n;
+    EXPECT_EQ(pieced.seconds(), joined.seconds()) << n;
+    EXPECT_EQ(pieced.nanos(), joined.nanos()) << n;
+    EXPECT_EQ(pieced.kind(), joined.kind()) << n;
+    EXPECT_EQ(pieced.object_count(), joined.object_count()) << n;
+    EXPECT_EQ(pieced.removed_count(), joined.removed_count()) << n;
+    if (n % 4 == 0) {
+      EXPECT_EQ(pieced.object_count(), static_cast<std::size_t>(r.frame().objects_size())) << n;
+    }
+  }
+  EXPECT_GT(rejected, 300);  // the malformed cases were exercised
+}
+
 TEST(FrameWire, TruncatedInputsAreRejected) {
   std::mt19937_64 rng(11);
   FrameReader reader;
