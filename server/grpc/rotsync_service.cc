@@ -75,9 +75,12 @@ void RotsyncService::rpc_finished(const char* method, const ::grpc::Status& stat
 template <typename Body>
 ::grpc::ServerUnaryReactor* RotsyncService::unary(::grpc::CallbackServerContext* context,
                                                   const char* method, Body&& body) {
+  unary_running_.fetch_add(1);
   absl::Status status = check_serving();
   if (status.ok()) status = body();
-  return finish(context, method, status);
+  ::grpc::ServerUnaryReactor* reactor = finish(context, method, status);
+  if (unary_running_.fetch_sub(1) == 1) notify_idle();
+  return reactor;
 }
 
 absl::Status RotsyncService::check_room_id(const std::string& id) const {
@@ -86,6 +89,19 @@ absl::Status RotsyncService::check_room_id(const std::string& id) const {
 
 absl::Status RotsyncService::check_object_id(const std::string& id) const {
   return codec::check_id(id, "object_id", deps_.config.max_id_bytes);
+}
+
+void RotsyncService::notify_idle() {
+  // Under idle_mu_, so a waiter between its check and its sleep is woken.
+  std::lock_guard lock(idle_mu_);
+  idle_cv_.notify_all();
+}
+
+bool RotsyncService::wait_idle(std::chrono::system_clock::time_point deadline) {
+  std::unique_lock lock(idle_mu_);
+  return idle_cv_.wait_until(lock, deadline, [&] {
+    return open_streams_.load() == 0 && unary_running_.load() == 0;
+  });
 }
 
 void RotsyncService::begin_shutdown() {
@@ -133,7 +149,7 @@ void RotsyncService::close_stream(const char* kind, const FrameStream* stream) {
     std::lock_guard lock(streams_mu_);
     streams_.erase(stream);
   }
-  open_streams_.fetch_sub(1);
+  if (open_streams_.fetch_sub(1) == 1) notify_idle();
   if (deps_.metrics) deps_.metrics->stream_closed(kind);
 }
 
@@ -415,6 +431,9 @@ Service::Service(ServiceDeps deps) : impl_(std::make_unique<RotsyncService>(std:
 Service::~Service() = default;
 ::grpc::Service* Service::grpc_service() { return impl_.get(); }
 void Service::begin_shutdown() { impl_->begin_shutdown(); }
+bool Service::wait_idle(std::chrono::system_clock::time_point deadline) {
+  return impl_->wait_idle(deadline);
+}
 std::uint32_t Service::open_streams() const { return impl_->open_streams(); }
 
 }  // namespace rotsync::grpc_service

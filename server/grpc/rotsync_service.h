@@ -16,6 +16,8 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -64,6 +66,9 @@ class RotsyncService final : public ServiceBase {
   // Shutdown, step 1: new calls get UNAVAILABLE and every open stream ends
   // with UNAVAILABLE ("the server is shutting down"). Idempotent.
   void begin_shutdown();
+  // Shutdown, step 2: waits until no stream is open and no unary handler
+  // runs, or until `deadline`. True when idle.
+  bool wait_idle(std::chrono::system_clock::time_point deadline);
   // Open streams (Subscribe, Sync, PushTargets).
   std::uint32_t open_streams() const { return open_streams_.load(); }
 
@@ -137,10 +142,14 @@ class RotsyncService final : public ServiceBase {
                                     Body&& body);
   ::grpc::ServerUnaryReactor* finish(::grpc::CallbackServerContext* context, const char* method,
                                      const absl::Status& status);
+  void notify_idle();
 
   ServiceDeps deps_;
   std::atomic<bool> shutting_down_{false};
   std::atomic<std::uint32_t> open_streams_{0};
+  std::atomic<std::uint32_t> unary_running_{0};
+  std::mutex idle_mu_;  // with idle_cv_: wait_idle() sleeps until a count drops
+  std::condition_variable idle_cv_;
   mutable std::mutex streams_mu_;
   // Open streams, for begin_shutdown(). Guarded by streams_mu_.
   absl::flat_hash_map<const FrameStream*, std::weak_ptr<FrameStream>> streams_;

@@ -6,6 +6,7 @@
 // warnings out of every file that wires the service.)
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -45,9 +46,13 @@ class Service {
   // To register with a grpc::ServerBuilder (it must outlive the server).
   ::grpc::Service* grpc_service();
   // Shutdown, step 1: new calls get UNAVAILABLE and every open stream ends
-  // with UNAVAILABLE ("the server is shutting down"). Idempotent; then
-  // grpc::Server::Shutdown() with a deadline.
+  // with UNAVAILABLE ("the server is shutting down"). Idempotent.
   void begin_shutdown();
+  // Step 2: waits until no stream is open and no unary call runs, or until
+  // `deadline` (--shutdown-grace-ms); true when idle. Then
+  // grpc::Server::Shutdown() with an immediate deadline: its own wait is
+  // for clients to close their connections, which need not be awaited.
+  bool wait_idle(std::chrono::system_clock::time_point deadline);
   // Open streams (Subscribe, Sync, PushTargets).
   std::uint32_t open_streams() const;
 

@@ -8,9 +8,11 @@
 // bound (so port 0 works). Logs go to stderr.
 //
 // Shutdown: on SIGTERM or SIGINT health turns NOT_SERVING, new calls get
-// UNAVAILABLE, every open stream ends with UNAVAILABLE, and the gRPC server
-// is given --shutdown-grace-ms to finish what is in flight before calls are
-// cancelled. Exit status 0 then; 1 when the server could not start; 2 for a
+// UNAVAILABLE, every open stream ends with UNAVAILABLE, and what is in
+// flight gets up to --shutdown-grace-ms to finish before calls are
+// cancelled. The gRPC server is then shut down at once: its Shutdown()
+// would otherwise also wait, up to its deadline, for clients to close
+// their connections (seen: a Python client holding it for the whole grace). Exit status 0 then; 1 when the server could not start; 2 for a
 // bad setting.
 #include <algorithm>
 #include <csignal>
@@ -155,7 +157,10 @@ int serve(const rotsync::config::ServerConfig& config, const sigset_t& stop_sign
   health->SetServingStatus(false);
   demo.reset();
   service.begin_shutdown();
-  server->Shutdown(std::chrono::system_clock::now() + config.shutdown_grace);
+  if (!service.wait_idle(std::chrono::system_clock::now() + config.shutdown_grace)) {
+    spdlog::warn("{} streams still open after the grace: cancelled", service.open_streams());
+  }
+  server->Shutdown(std::chrono::system_clock::now());
   for (auto& d : drivers) d->stop();
   metrics_server.reset();
   spdlog::info("stopped");
