@@ -13,14 +13,9 @@ namespace {
 glm::quat to_float(const math::Quat& q) { return glm::quat(q); }
 math::Quat to_double(const glm::quat& q) { return math::Quat(q); }
 
-// Targets are kept exactly representable in float, the precision of the
-// orientations frames carry, so that "arrived" means equal, bit for bit.
-math::Quat float_exact(const math::Quat& q) { return to_double(to_float(q)); }
-
-bool same_orientation(const glm::quat& a, const math::Quat& b) {
-  const glm::quat f = to_float(b);
-  return a == f || a == -f;
-}
+// Targets are kept in float, the precision of the orientations frames
+// carry, so that "arrived" means equal, bit for bit.
+bool same_orientation(const glm::quat& a, const glm::quat& b) { return a == b || a == -b; }
 
 // Overloaded lambdas for std::visit.
 template <typename... F>
@@ -39,10 +34,9 @@ Room::Room(std::string id, double tick_hz, Nanos start, RoomLimits limits)
       schedule_(start, tick_hz) {}
 
 std::optional<std::uint32_t> Room::find(std::string_view id) const {
-  // Debian's Abseil has its own string_view type (not std::string_view).
-  const auto it = slots_.find(absl::string_view(id.data(), id.size()));
+  const auto it = slots_.find(id);
   if (it == slots_.end()) return std::nullopt;
-  return it->second;
+  return *it;
 }
 
 bool Room::has_object(std::string_view id) const { return find(id).has_value(); }
@@ -59,7 +53,7 @@ absl::Status Room::create_object(const ObjectSpec& spec) {
     auto p = math::check_finite(*spec.position, "position");
     if (!p.ok()) return absl::InvalidArgumentError(p.error().to_string());
   }
-  if (slots_.contains(spec.id)) {
+  if (slots_.contains(std::string_view(spec.id))) {
     return absl::AlreadyExistsError("object '" + spec.id +
                                     "' already exists in room '" + id_ + "'");
   }
@@ -68,17 +62,20 @@ absl::Status Room::create_object(const ObjectSpec& spec) {
         "room '" + id_ + "' has " + std::to_string(objects_.size()) +
         " objects, the configured maximum per room");
   }
+  const auto slot = static_cast<std::uint32_t>(objects_.size());
   Object o;
   o.id = spec.id;
-  o.owner = spec.owner;
   o.orientation = to_float(*q);
-  o.target = to_double(o.orientation);  // at rest where it is created
+  o.target = o.orientation;  // at rest where it is created
   o.max_speed = static_cast<float>(*speed);
-  o.position = spec.position;
   o.last_changed = last_tick_;
-  slots_.emplace(o.id, static_cast<std::uint32_t>(objects_.size()));
+  if (!spec.owner.empty() || spec.position) {
+    o.has_extra = true;
+    extras_[slot] = Extra{spec.owner, spec.position};
+  }
   created_.push_back(o.id);
   objects_.push_back(std::move(o));
+  slots_.insert(slot);  // after the push: hashing reads objects_[slot]
   return absl::OkStatus();
 }
 
@@ -95,11 +92,19 @@ absl::Status Room::delete_object(std::string_view id) {
 
 void Room::remove_slot(std::uint32_t slot) {
   erase_turn(slot);
-  slots_.erase(objects_[slot].id);
+  // Each erase and insert hashes the id its slot holds at that moment.
+  slots_.erase(slot);
+  if (objects_[slot].has_extra) extras_.erase(slot);
   const auto last = static_cast<std::uint32_t>(objects_.size() - 1);
   if (slot != last) {
+    slots_.erase(last);
     objects_[slot] = std::move(objects_[last]);
-    slots_[objects_[slot].id] = slot;
+    slots_.insert(slot);
+    if (objects_[slot].has_extra) {
+      auto node = extras_.extract(last);
+      node.key() = slot;
+      extras_.insert(std::move(node));
+    }
     if (objects_[slot].turn >= 0) {
       // The turn set keys turns by slot.
       turns_.set_key(static_cast<math::TurnSet::Index>(objects_[slot].turn), slot);
@@ -132,20 +137,26 @@ absl::StatusOr<std::optional<math::Vec3>> Room::position(std::string_view id) co
     return absl::NotFoundError("object '" + std::string(id) +
                                "' not found in room '" + id_ + "'");
   }
-  return objects_[*slot].position;
+  if (!objects_[*slot].has_extra) return std::optional<math::Vec3>();
+  return extras_.at(*slot).position;
 }
 
 ObjectInfo Room::info(const Object& o) const {
   const math::Quat orientation = to_double(o.orientation);
-  const math::Quat target =
-      glm::dot(orientation, o.target) < 0 ? -o.target : o.target;
+  const math::Quat t = to_double(o.target);
+  const math::Quat target = glm::dot(orientation, t) < 0 ? -t : t;
+  const Extra* extra = nullptr;
+  if (o.has_extra) {
+    // The slot of `o` in objects_, whose storage is contiguous.
+    extra = &extras_.at(static_cast<std::uint32_t>(&o - objects_.data()));
+  }
   return ObjectInfo{o.id,
                     orientation,
                     target,
                     o.turn < 0 && same_orientation(o.orientation, o.target),
                     o.max_speed,
-                    o.owner,
-                    o.position,
+                    extra ? extra->owner : std::string(),
+                    extra ? extra->position : std::nullopt,
                     o.last_changed};
 }
 
@@ -204,22 +215,20 @@ void Room::apply(const Command& command) {
   if (!slot) return;
   Object& o = objects_[*slot];
   std::visit(Visitor{
-                 [&](const AbsoluteTarget& t) {
-                   o.target = float_exact(t.orientation);
-                 },
+                 [&](const AbsoluteTarget& t) { o.target = to_float(t.orientation); },
                  [&](const RelativeTarget& t) {
-                   o.target = float_exact(
-                       t.frame == RelativeFrame::kWorld
-                           ? math::compose(o.target, t.rotation)
-                           : math::compose(t.rotation, o.target));
+                   const math::Quat current = to_double(o.target);
+                   o.target = to_float(t.frame == RelativeFrame::kWorld
+                                           ? math::compose(current, t.rotation)
+                                           : math::compose(t.rotation, current));
                    if (t.snap) {
-                     o.orientation = to_float(o.target);
+                     o.orientation = o.target;
                      o.snapped = true;
                    }
                  },
                  [&](const Snap& s) {
-                   o.target = float_exact(s.orientation);
-                   o.orientation = to_float(o.target);
+                   o.target = to_float(s.orientation);
+                   o.orientation = o.target;
                    o.snapped = true;
                  },
                  [&](const SetSpeed& s) {
@@ -246,9 +255,9 @@ void Room::start_or_stop_turn(std::uint32_t slot) {
   if (o.turn >= 0) {
     // Restart from where the turn is now: the new target or speed applies
     // from this tick on.
-    turns_.restart(static_cast<math::TurnSet::Index>(o.turn), o.target, max_angle);
+    turns_.restart(static_cast<math::TurnSet::Index>(o.turn), to_double(o.target), max_angle);
   } else {
-    o.turn = static_cast<std::int32_t>(turns_.add(slot, from, o.target, max_angle));
+    o.turn = static_cast<std::int32_t>(turns_.add(slot, from, to_double(o.target), max_angle));
   }
 }
 
@@ -310,6 +319,9 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
     if (turns_.arrived(i)) erase_turn(turns_.key(i));
   }
   created_.clear();
+  // A burst of creations (a big room being filled) must not keep its ids'
+  // worth of capacity for the life of the room.
+  if (created_.capacity() > 4096) std::vector<std::string>().swap(created_);
   for (std::string& id : removed_) {
     removal_log_.push_back(Removal{tick, std::move(id)});
   }

@@ -27,6 +27,8 @@
 #include <vector>
 
 #include <absl/container/flat_hash_map.h>
+#include <absl/container/flat_hash_set.h>
+#include <absl/hash/hash.h>
 #include <absl/status/status.h>
 #include <absl/status/statusor.h>
 #include <glm/ext/quaternion_float.hpp>
@@ -91,6 +93,9 @@ class Room {
  public:
   // Precondition: 1 <= tick_hz <= 240 (validated by the caller's config).
   Room(std::string id, double tick_hz, Nanos start, RoomLimits limits = {});
+  // Not copyable or movable: slots_ refers to objects_.
+  Room(const Room&) = delete;
+  Room& operator=(const Room&) = delete;
 
   const std::string& id() const noexcept { return id_; }
   double tick_hz() const noexcept { return tick_hz_; }
@@ -145,17 +150,41 @@ class Room {
   bool changes_since(Tick since, FrameSink& sink) const;
 
  private:
+  // Per object, kept small (88 bytes with an id of up to 15 bytes): a
+  // tick walks the moving ones, and a room may hold a million. The owner
+  // and position, which most objects lack, live in extras_.
   struct Object {
     std::string id;
-    std::string owner;
     glm::quat orientation;  // float storage: what frames carry
-    math::Quat target;
-    float max_speed;
-    std::int32_t turn = -1;  // index in turns_, -1 at rest
-    std::optional<math::Vec3> position;
+    glm::quat target;       // float too: "arrived" compares bit for bit
     Tick last_changed = 0;
+    float max_speed = 0;
+    std::int32_t turn = -1;     // index in turns_, -1 at rest
     bool target_dirty = false;  // the tick's commands changed target or speed
     bool snapped = false;       // the tick's commands set the orientation
+    bool has_extra = false;     // an entry in extras_
+  };
+  struct Extra {
+    std::string owner;
+    std::optional<math::Vec3> position;
+  };
+  // slots_ holds slot numbers and finds them by id: hashing and comparing
+  // go through objects_[slot].id, so an id is stored once (4 bytes of
+  // index per object in the set, instead of a second copy of the id).
+  struct SlotHash {
+    using is_transparent = void;
+    const std::vector<Object>* objects;
+    std::size_t operator()(std::uint32_t slot) const { return (*this)((*objects)[slot].id); }
+    std::size_t operator()(std::string_view id) const {
+      return absl::Hash<absl::string_view>{}(absl::string_view(id.data(), id.size()));
+    }
+  };
+  struct SlotEq {
+    using is_transparent = void;
+    const std::vector<Object>* objects;
+    bool operator()(std::uint32_t a, std::uint32_t b) const { return a == b; }
+    bool operator()(std::uint32_t a, std::string_view id) const { return (*objects)[a].id == id; }
+    bool operator()(std::string_view id, std::uint32_t a) const { return (*objects)[a].id == id; }
   };
 
   void apply(const Command& command);
@@ -171,8 +200,10 @@ class Room {
   TickSchedule schedule_;
   Tick last_tick_ = 0;
 
-  std::vector<Object> objects_;
-  absl::flat_hash_map<std::string, std::uint32_t> slots_;
+  std::vector<Object> objects_;  // by slot
+  absl::flat_hash_set<std::uint32_t, SlotHash, SlotEq> slots_{
+      0, SlotHash{&objects_}, SlotEq{&objects_}};
+  absl::flat_hash_map<std::uint32_t, Extra> extras_;  // by slot
   math::TurnSet turns_;
   std::vector<Command> pending_;
   std::vector<Command> applying_;  // the tick's commands (keeps its capacity)
