@@ -271,10 +271,14 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
     Object& o = objects_[slot];
     o.target_dirty = false;
     if (o.snapped) {
+      // The snap ends any turn; a target that came after it in this tick
+      // starts a new one from the snapped orientation (then the moving
+      // objects' loop announces it).
       o.snapped = false;
       erase_turn(slot);
       o.last_changed = tick;
-      snapped.push_back(slot);
+      start_or_stop_turn(slot);
+      if (o.turn < 0) snapped.push_back(slot);
     } else {
       start_or_stop_turn(slot);
     }

@@ -187,6 +187,21 @@ TEST_F(RoomTest, SnapSetsOrientationAtOnce) {
   EXPECT_EQ(room.moving_count(), 0u);
 }
 
+TEST_F(RoomTest, ATargetAfterASnapInOneTickTurnsFromTheSnappedOrientation) {
+  create("a", 1.0);
+  ASSERT_TRUE(room.enqueue({"a", Snap{about_y(90)}}).ok());
+  target("a", about_y(0));  // arrives after the snap, in the same tick
+  const double step_deg = 1.0 / kHz * 180 / math::kPi;  // ~0.955 degrees
+  const Frame& f = tick();
+  // Snapped to 90 degrees, then one step toward 0 in the same tick.
+  EXPECT_LT(angle_between(f.objects.at("a"), about_y(90 - step_deg)), 1e-6);
+  EXPECT_EQ(room.moving_count(), 1u);
+  EXPECT_FALSE(room.get_object("a")->at_target);
+  for (int i = 0; i < 100; ++i) tick();
+  EXPECT_TRUE(room.get_object("a")->at_target);
+  EXPECT_LT(angle_between(room.get_object("a")->orientation, about_y(0)), 1e-7);
+}
+
 TEST_F(RoomTest, SnappedRelativeRotationSetsOrientationAtOnce) {
   create("a", 0.1, about_y(30));
   ASSERT_TRUE(room.enqueue({"a", RelativeTarget{about_y(60), RelativeFrame::kWorld, true}}).ok());
