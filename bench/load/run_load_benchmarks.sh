@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# The load benchmarks of docs/BENCHMARKS.md ("Load benchmarks"): each starts
+# a fresh rotsyncd on 127.0.0.1 (bench/load/with_rotsyncd.sh) and runs
+# build/bin/rotsync-load against it; server and harness share the machine
+# (no pinning). JSON reports go to OUT (default bench-load-out/), then
+# bench/load/summarize_load.py OUT prints the tables. About 10 minutes.
+#   bench/load/run_load_benchmarks.sh [OUT] [NAME...]   (NAME: floor fanout
+#   rooms bigroom latency streams objects; default all)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/../.." && pwd)
+out=${1:-bench-load-out}
+shift || true
+only=("$@")
+mkdir -p "$out"
+with=("$root/bench/load/with_rotsyncd.sh")
+load="$root/build/bin/rotsync-load"
+
+want() { [[ ${#only[@]} -eq 0 ]] || [[ " ${only[*]} " == *" $1 "* ]]; }
+
+# One harness run against a fresh server: run NAME [server flags --] harness flags
+run() {
+  local name=$1; shift
+  local server_flags=()
+  if [[ " $* " == *" -- "* ]]; then
+    while [[ $1 != -- ]]; do server_flags+=("$1"); shift; done
+    shift
+  fi
+  echo "== $name" >&2
+  ROTSYNCD_FLAGS="${server_flags[*]:-}" "${with[@]}" bash -c \
+    '"$0" --server "$ROTSYNC_SERVER" --metrics "$ROTSYNC_METRICS" --server-pid "$ROTSYNC_PID" \
+       --no-progress "$@"' "$load" "$@" --json "$out/$name.json" >"$out/$name.txt" 2>&1 ||
+    { echo "$name failed:" >&2; tail -5 "$out/$name.txt" >&2; }
+}
+
+# All 1,000 objects keep turning through the run: one random target each
+# at the start, at 0.05 rad/s (a 90-degree turn takes 31 s), plus the pushes.
+turning=(--start-turning --speed 0.05 --push-rate 1000 --duration 10 --warmup 2)
+
+if want floor; then
+  # Baseline: gRPC's cost per write with nearly no bytes: 1,000 idle
+  # streams, each sent an empty frame every 100 ms (10,000 writes/s).
+  run floor --idle-frame-interval-ms 100 -- \
+    --objects 10 --turning 0 --subscribers 1000 --connections 8 --push-rate 0 \
+    --duration 10 --warmup 2
+fi
+if want fanout; then
+  for s in 10 100 400 800; do
+    run "fanout-$s" --objects 1000 --subscribers "$s" --connections 8 "${turning[@]}"
+  done
+fi
+if want rooms; then
+  run rooms-100x100x10 --tick-threads 2 -- --rooms 100 --objects 100 --subscribers 10 --connections 8 "${turning[@]}"
+fi
+if want bigroom; then
+  run bigroom-sweep --max-objects-per-room 1000000 -- \
+    --objects 12500 --subscribers 10 --connections 2 --latency-subscribers 1 \
+    --start-turning --speed 0.05 --push-rate 1000 --duration 5 --warmup 2 \
+    --sweep objects --sweep-factor 2 --sweep-max 200000
+fi
+if want latency; then
+  for mode in setTarget push sync; do
+    run "latency-$mode" --objects 1000 --subscribers 10 --connections 2 \
+      --latency-subscribers 10 --push-rate 1000 --push-mode "$mode" --duration 10 --warmup 2
+  done
+fi
+if want streams; then
+  run streams-10000 --objects 10 --turning 0 --subscribers 10000 --connections 20 \
+    --push-rate 0 --duration 5 --warmup 2
+fi
+if want objects; then
+  run objects-1000000 --max-objects-per-room 1000000 -- \
+    --objects 1000000 --turning 0 --subscribers 0 --push-rate 0 --duration 2 --warmup 0
+fi
+echo "reports in $out; tables: bench/load/summarize_load.py $out" >&2
