@@ -207,8 +207,8 @@ class PieceCursor {
 
 }  // namespace
 
-bool FrameReader::count_pieces(const Piece* pieces, std::size_t n) {
-  depth_ = Depth::kCount;
+void FrameReader::reset(Depth depth) {
+  depth_ = depth;
   object_count_ = 0;
   tick_ = 0;
   seconds_ = 0;
@@ -216,6 +216,10 @@ bool FrameReader::count_pieces(const Piece* pieces, std::size_t n) {
   kind_ = 0;
   removed_ = 0;
   objects_.clear();
+}
+
+bool FrameReader::count_pieces(const Piece* pieces, std::size_t n) {
+  reset(Depth::kCount);
   PieceCursor c(pieces, n);
   std::string scratch;
   while (c.pos() < c.total()) {
@@ -257,14 +261,7 @@ bool FrameReader::count_pieces(const Piece* pieces, std::size_t n) {
 }
 
 bool FrameReader::parse(const std::uint8_t* data, std::size_t size, Depth depth) {
-  depth_ = depth;
-  object_count_ = 0;
-  tick_ = 0;
-  seconds_ = 0;
-  nanos_ = 0;
-  kind_ = 0;
-  removed_ = 0;
-  objects_.clear();
+  reset(depth);
   const std::uint8_t* p = data;
   const std::uint8_t* const end = data + size;
   while (p < end) {

@@ -72,6 +72,7 @@ class FrameReader {
   static bool orientation(const WireObject& object, WireQuat& out);
 
  private:
+  void reset(Depth depth);  // before a parse: nothing read yet
   bool parse_frame(const std::uint8_t* p, const std::uint8_t* end);
   bool parse_timestamp(const std::uint8_t* p, const std::uint8_t* end);
   bool parse_object(const std::uint8_t* p, const std::uint8_t* end);
