@@ -69,10 +69,7 @@ absl::Status Room::create_object(const ObjectSpec& spec) {
   o.target = o.orientation;  // at rest where it is created
   o.max_speed = static_cast<float>(*speed);
   o.last_changed = last_tick_;
-  if (!spec.owner.empty() || spec.position) {
-    o.has_extra = true;
-    extras_[slot] = Extra{spec.owner, spec.position};
-  }
+  if (!spec.owner.empty() || spec.position) extras_[slot] = Extra{spec.owner, spec.position};
   created_.push_back(o.id);
   objects_.push_back(std::move(o));
   slots_.insert(slot);  // after the push: hashing reads objects_[slot]
@@ -94,14 +91,13 @@ void Room::remove_slot(std::uint32_t slot) {
   erase_turn(slot);
   // Each erase and insert hashes the id its slot holds at that moment.
   slots_.erase(slot);
-  if (objects_[slot].has_extra) extras_.erase(slot);
+  extras_.erase(slot);
   const auto last = static_cast<std::uint32_t>(objects_.size() - 1);
   if (slot != last) {
     slots_.erase(last);
     objects_[slot] = std::move(objects_[last]);
     slots_.insert(slot);
-    if (objects_[slot].has_extra) {
-      auto node = extras_.extract(last);
+    if (auto node = extras_.extract(last); !node.empty()) {
       node.key() = slot;
       extras_.insert(std::move(node));
     }
@@ -137,19 +133,18 @@ absl::StatusOr<std::optional<math::Vec3>> Room::position(std::string_view id) co
     return absl::NotFoundError("object '" + std::string(id) +
                                "' not found in room '" + id_ + "'");
   }
-  if (!objects_[*slot].has_extra) return std::optional<math::Vec3>();
-  return extras_.at(*slot).position;
+  const auto it = extras_.find(*slot);
+  if (it == extras_.end()) return std::optional<math::Vec3>();
+  return it->second.position;
 }
 
 ObjectInfo Room::info(const Object& o) const {
   const math::Quat orientation = to_double(o.orientation);
   const math::Quat t = to_double(o.target);
   const math::Quat target = glm::dot(orientation, t) < 0 ? -t : t;
-  const Extra* extra = nullptr;
-  if (o.has_extra) {
-    // The slot of `o` in objects_, whose storage is contiguous.
-    extra = &extras_.at(static_cast<std::uint32_t>(&o - objects_.data()));
-  }
+  // The slot of `o` in objects_, whose storage is contiguous.
+  const auto it = extras_.find(static_cast<std::uint32_t>(&o - objects_.data()));
+  const Extra* extra = it == extras_.end() ? nullptr : &it->second;
   return ObjectInfo{o.id,
                     orientation,
                     target,
@@ -223,23 +218,20 @@ void Room::apply(const Command& command) {
                                            : math::compose(t.rotation, current));
                    if (t.snap) {
                      o.orientation = o.target;
-                     o.snapped = true;
+                     snaps_.push_back(*slot);
                    }
                  },
                  [&](const Snap& s) {
                    o.target = to_float(s.orientation);
                    o.orientation = o.target;
-                   o.snapped = true;
+                   snaps_.push_back(*slot);
                  },
                  [&](const SetSpeed& s) {
                    o.max_speed = static_cast<float>(s.max_speed_rad_per_s);
                  },
              },
              command.kind);
-  if (!o.target_dirty) {
-    o.target_dirty = true;
-    dirty_.push_back(*slot);
-  }
+  dirty_.push_back(*slot);  // deduplicated by the tick
 }
 
 void Room::start_or_stop_turn(std::uint32_t slot) {
@@ -266,15 +258,17 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
   // 1. Commands, in arrival order.
   applying_.swap(pending_);
   for (const Command& c : applying_) apply(c);
+  // Each touched object once, in slot order (deterministic either way).
+  std::sort(dirty_.begin(), dirty_.end());
+  dirty_.erase(std::unique(dirty_.begin(), dirty_.end()), dirty_.end());
+  std::sort(snaps_.begin(), snaps_.end());
   std::vector<std::uint32_t> snapped;
   for (const std::uint32_t slot : dirty_) {
     Object& o = objects_[slot];
-    o.target_dirty = false;
-    if (o.snapped) {
+    if (std::binary_search(snaps_.begin(), snaps_.end(), slot)) {
       // The snap ends any turn; a target that came after it in this tick
       // starts a new one from the snapped orientation (then the moving
       // objects' loop announces it).
-      o.snapped = false;
       erase_turn(slot);
       o.last_changed = tick;
       start_or_stop_turn(slot);
@@ -284,6 +278,7 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
     }
   }
   dirty_.clear();
+  snaps_.clear();
   const std::size_t applied = applying_.size();
   applying_.clear();
 

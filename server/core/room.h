@@ -150,19 +150,16 @@ class Room {
   bool changes_since(Tick since, FrameSink& sink) const;
 
  private:
-  // Per object, kept small (88 bytes with an id of up to 15 bytes): a
+  // Per object, kept small (80 bytes with an id of up to 15 bytes): a
   // tick walks the moving ones, and a room may hold a million. The owner
   // and position, which most objects lack, live in extras_.
   struct Object {
-    std::string id;
+    std::string id;  // the one copy (slots_ hashes through it)
     glm::quat orientation;  // float storage: what frames carry
     glm::quat target;       // float too: "arrived" compares bit for bit
     Tick last_changed = 0;
     float max_speed = 0;
-    std::int32_t turn = -1;     // index in turns_, -1 at rest
-    bool target_dirty = false;  // the tick's commands changed target or speed
-    bool snapped = false;       // the tick's commands set the orientation
-    bool has_extra = false;     // an entry in extras_
+    std::int32_t turn = -1;  // index in turns_, -1 at rest
   };
   struct Extra {
     std::string owner;
@@ -203,11 +200,12 @@ class Room {
   std::vector<Object> objects_;  // by slot
   absl::flat_hash_set<std::uint32_t, SlotHash, SlotEq> slots_{
       0, SlotHash{&objects_}, SlotEq{&objects_}};
-  absl::flat_hash_map<std::uint32_t, Extra> extras_;  // by slot
+  absl::flat_hash_map<std::uint32_t, Extra> extras_;  // by slot, only objects with either
   math::TurnSet turns_;
   std::vector<Command> pending_;
   std::vector<Command> applying_;  // the tick's commands (keeps its capacity)
   std::vector<std::uint32_t> dirty_;     // slots touched by this tick's commands
+  std::vector<std::uint32_t> snaps_;     // slots whose orientation they set
   std::vector<std::string> created_;     // ids created since the last tick
   std::vector<std::string> removed_;     // ids deleted since the last tick
   struct Removal {
