@@ -101,7 +101,7 @@ struct Report {
 
 // The report as JSON. Keys (stable; new keys may be added):
 //   config {server, metrics, rooms, objects, turning, subscribers,
-//           connections, push_rate, push_mode, duration_s, warmup_s,
+//           latency_subscribers, connections, push_rate, push_mode, duration_s, warmup_s,
 //           tick_hz, speed_rad_per_s, room_prefix, use_existing,
 //           start_turning, seed,
 //           max_in_flight, server_pid, progress, json, csv, html, sweep,
