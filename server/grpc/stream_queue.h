@@ -8,11 +8,12 @@
 // `prev_tick` to the last tick before `tick` that changed anything the
 // stream watches, so a stream that skipped empty ticks still chains).
 // When the stream cannot keep up, the queue stops taking frames and marks
-// itself lagging; once its writes drain, the owner offers one catch-up frame that covers everything since
-// covered_through() (a COALESCED frame built by Room::changes_since, or a
-// snapshot), and the stream is contiguous again. Memory per stream is thus
-// bounded by max_queued + 1 frames, which are shared with every other
-// stream of the room (reference-counted payloads).
+// itself lagging; once its writes drain, the owner offers one catch-up
+// frame that covers everything since covered_through() (a COALESCED frame
+// built by Room::changes_since, or a snapshot), and the stream is
+// contiguous again. Memory per stream is thus bounded by max_queued + 1
+// frames, which are shared with every other stream of the room
+// (reference-counted payloads).
 //
 // The queue decides; it does not write. Methods return the payload to start
 // writing now, if any. Thread-safety: none; the stream's owner serialises
