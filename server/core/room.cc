@@ -64,15 +64,15 @@ absl::Status Room::create_object(const ObjectSpec& spec) {
   }
   const auto slot = static_cast<std::uint32_t>(objects_.size());
   Object o;
-  o.id = spec.id;
   o.orientation = to_float(*q);
   o.target = o.orientation;  // at rest where it is created
   o.max_speed = static_cast<float>(*speed);
   o.last_changed = last_tick_;
   if (!spec.owner.empty() || spec.position) extras_[slot] = Extra{spec.owner, spec.position};
-  created_.push_back(o.id);
-  objects_.push_back(std::move(o));
-  slots_.insert(slot);  // after the push: hashing reads objects_[slot]
+  created_.push_back(spec.id);
+  objects_.push_back(o);
+  ids_.push_back(spec.id);
+  slots_.insert(slot);  // after the push: hashing reads ids_[slot]
   return absl::OkStatus();
 }
 
@@ -88,14 +88,15 @@ absl::Status Room::delete_object(std::string_view id) {
 }
 
 void Room::remove_slot(std::uint32_t slot) {
-  erase_turn(slot);
+  end_turn(slot, last_tick_);
   // Each erase and insert hashes the id its slot holds at that moment.
   slots_.erase(slot);
   extras_.erase(slot);
   const auto last = static_cast<std::uint32_t>(objects_.size() - 1);
   if (slot != last) {
     slots_.erase(last);
-    objects_[slot] = std::move(objects_[last]);
+    objects_[slot] = objects_[last];
+    ids_[slot] = std::move(ids_[last]);
     slots_.insert(slot);
     if (auto node = extras_.extract(last); !node.empty()) {
       node.key() = slot;
@@ -107,15 +108,31 @@ void Room::remove_slot(std::uint32_t slot) {
     }
   }
   objects_.pop_back();
+  ids_.pop_back();
 }
 
-void Room::erase_turn(std::uint32_t slot) {
+void Room::end_turn(std::uint32_t slot, Tick moved_at) {
   Object& o = objects_[slot];
   if (o.turn < 0) return;
   const auto i = static_cast<math::TurnSet::Index>(o.turn);
+  o.orientation = turns_.orientation_f(i);
+  o.last_changed = moved_at;
   turns_.erase(i);
   o.turn = -1;
   if (i < turns_.size()) objects_[turns_.key(i)].turn = static_cast<std::int32_t>(i);
+}
+
+glm::quat Room::orientation_of(std::uint32_t slot) const noexcept {
+  const Object& o = objects_[slot];
+  return o.turn < 0 ? o.orientation
+                    : turns_.orientation_f(static_cast<math::TurnSet::Index>(o.turn));
+}
+
+Tick Room::last_changed_of(std::uint32_t slot) const noexcept {
+  // A turn moves its object in every tick from the one that starts it, and
+  // ends (writing last_changed back) in the tick it arrives.
+  const Object& o = objects_[slot];
+  return o.turn < 0 ? o.last_changed : last_tick_;
 }
 
 absl::StatusOr<ObjectInfo> Room::get_object(std::string_view id) const {
@@ -124,7 +141,7 @@ absl::StatusOr<ObjectInfo> Room::get_object(std::string_view id) const {
     return absl::NotFoundError("object '" + std::string(id) +
                                "' not found in room '" + id_ + "'");
   }
-  return info(objects_[*slot]);
+  return info(*slot);
 }
 
 absl::StatusOr<std::optional<math::Vec3>> Room::position(std::string_view id) const {
@@ -138,36 +155,37 @@ absl::StatusOr<std::optional<math::Vec3>> Room::position(std::string_view id) co
   return it->second.position;
 }
 
-ObjectInfo Room::info(const Object& o) const {
-  const math::Quat orientation = to_double(o.orientation);
+ObjectInfo Room::info(std::uint32_t slot) const {
+  const Object& o = objects_[slot];
+  const glm::quat now = orientation_of(slot);
+  const math::Quat orientation = to_double(now);
   const math::Quat t = to_double(o.target);
   const math::Quat target = glm::dot(orientation, t) < 0 ? -t : t;
-  // The slot of `o` in objects_, whose storage is contiguous.
-  const auto it = extras_.find(static_cast<std::uint32_t>(&o - objects_.data()));
+  const auto it = extras_.find(slot);
   const Extra* extra = it == extras_.end() ? nullptr : &it->second;
-  return ObjectInfo{o.id,
+  return ObjectInfo{ids_[slot],
                     orientation,
                     target,
-                    o.turn < 0 && same_orientation(o.orientation, o.target),
+                    o.turn < 0 && same_orientation(now, o.target),
                     o.max_speed,
                     extra ? extra->owner : std::string(),
                     extra ? extra->position : std::nullopt,
-                    o.last_changed};
+                    last_changed_of(slot)};
 }
 
 std::vector<ObjectInfo> Room::list_objects(std::string_view after,
                                            std::size_t limit) const {
-  std::vector<const Object*> matching;
-  for (const Object& o : objects_) {
-    if (o.id > after) matching.push_back(&o);
+  std::vector<std::uint32_t> matching;
+  for (std::uint32_t slot = 0; slot < ids_.size(); ++slot) {
+    if (ids_[slot] > after) matching.push_back(slot);
   }
   const std::size_t n = std::min(limit, matching.size());
   std::partial_sort(matching.begin(), matching.begin() + static_cast<std::ptrdiff_t>(n),
                     matching.end(),
-                    [](const Object* a, const Object* b) { return a->id < b->id; });
+                    [this](std::uint32_t a, std::uint32_t b) { return ids_[a] < ids_[b]; });
   std::vector<ObjectInfo> out;
   out.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) out.push_back(info(*matching[i]));
+  for (std::size_t i = 0; i < n; ++i) out.push_back(info(matching[i]));
   return out;
 }
 
@@ -217,11 +235,13 @@ void Room::apply(const Command& command) {
                                            ? math::compose(current, t.rotation)
                                            : math::compose(t.rotation, current));
                    if (t.snap) {
+                     end_turn(*slot, last_tick_);
                      o.orientation = o.target;
                      snaps_.push_back(*slot);
                    }
                  },
                  [&](const Snap& s) {
+                   end_turn(*slot, last_tick_);
                    o.target = to_float(s.orientation);
                    o.orientation = o.target;
                    snaps_.push_back(*slot);
@@ -236,12 +256,12 @@ void Room::apply(const Command& command) {
 
 void Room::start_or_stop_turn(std::uint32_t slot) {
   Object& o = objects_[slot];
-  const math::Quat from = to_double(o.orientation);
   const double max_angle =
       static_cast<double>(o.max_speed) * (static_cast<double>(period().count()) * 1e-9);
-  const bool needs_turn = max_angle > 0 && !same_orientation(o.orientation, o.target);
+  const bool needs_turn = max_angle > 0 && !same_orientation(orientation_of(slot), o.target);
   if (!needs_turn) {
-    erase_turn(slot);
+    // Stopped where the previous tick left it.
+    end_turn(slot, last_tick_);
     return;
   }
   if (o.turn >= 0) {
@@ -249,7 +269,8 @@ void Room::start_or_stop_turn(std::uint32_t slot) {
     // from this tick on.
     turns_.restart(static_cast<math::TurnSet::Index>(o.turn), to_double(o.target), max_angle);
   } else {
-    o.turn = static_cast<std::int32_t>(turns_.add(slot, from, to_double(o.target), max_angle));
+    o.turn = static_cast<std::int32_t>(
+        turns_.add(slot, to_double(o.orientation), to_double(o.target), max_angle));
   }
 }
 
@@ -266,10 +287,9 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
   for (const std::uint32_t slot : dirty_) {
     Object& o = objects_[slot];
     if (std::binary_search(snaps_.begin(), snaps_.end(), slot)) {
-      // The snap ends any turn; a target that came after it in this tick
-      // starts a new one from the snapped orientation (then the moving
-      // objects' loop announces it).
-      erase_turn(slot);
+      // The snap ended any turn (apply()); a target that came after it in
+      // this tick starts a new one from the snapped orientation (then the
+      // moving objects' loop announces it).
       o.last_changed = tick;
       start_or_stop_turn(slot);
       if (o.turn < 0) snapped.push_back(slot);
@@ -283,7 +303,7 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
   applying_.clear();
 
   // 2. One step for every moving object.
-  turns_.step();
+  const std::size_t arrived = turns_.step();
 
   // 3. The frame.
   sink.begin(tick, server_time);
@@ -295,27 +315,28 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
       // Moving and snapped objects are announced below.
       if (o.turn < 0 && o.last_changed != tick) {
         o.last_changed = tick;
-        sink.object(o.id, o.orientation);
+        sink.object(id, o.orientation);
         ++changed;
       }
     }
   }
   for (const std::uint32_t slot : snapped) {
-    sink.object(objects_[slot].id, objects_[slot].orientation);
+    sink.object(ids_[slot], objects_[slot].orientation);
     ++changed;
   }
+  // The hot loop of a big room: a turn and an id per moving object, nothing
+  // written (see Object).
   for (math::TurnSet::Index i = 0; i < turns_.size(); ++i) {
-    Object& o = objects_[turns_.key(i)];
-    o.orientation = turns_.orientation_f(i);
-    o.last_changed = tick;
-    sink.object(o.id, o.orientation);
-    ++changed;
+    sink.object(ids_[turns_.key(i)], turns_.orientation_f(i));
   }
+  changed += turns_.size();
   sink.end();
   // Arrived turns leave the set; walking backwards keeps the indices of the
   // turns not yet visited valid as erase() moves the last one forward.
-  for (math::TurnSet::Index i = static_cast<math::TurnSet::Index>(turns_.size()); i-- > 0;) {
-    if (turns_.arrived(i)) erase_turn(turns_.key(i));
+  if (arrived > 0) {
+    for (auto i = static_cast<math::TurnSet::Index>(turns_.size()); i-- > 0;) {
+      if (turns_.arrived(i)) end_turn(turns_.key(i), tick);
+    }
   }
   created_.clear();
   // A burst of creations (a big room being filled) must not keep its ids'
@@ -347,8 +368,8 @@ bool Room::changes_since(Tick since, FrameSink& sink) const {
   for (const Removal& r : removal_log_) {
     if (r.tick > since) sink.removed(r.id);
   }
-  for (const Object& o : objects_) {
-    if (o.last_changed > since) sink.object(o.id, o.orientation);
+  for (std::uint32_t slot = 0; slot < objects_.size(); ++slot) {
+    if (last_changed_of(slot) > since) sink.object(ids_[slot], orientation_of(slot));
   }
   sink.end();
   return true;
@@ -356,7 +377,9 @@ bool Room::changes_since(Tick since, FrameSink& sink) const {
 
 void Room::snapshot(FrameSink& sink) const {
   sink.begin(last_tick_, schedule_.deadline(last_tick_));
-  for (const Object& o : objects_) sink.object(o.id, o.orientation);
+  for (std::uint32_t slot = 0; slot < objects_.size(); ++slot) {
+    sink.object(ids_[slot], orientation_of(slot));
+  }
   sink.end();
 }
 

@@ -93,7 +93,7 @@ class Room {
  public:
   // Precondition: 1 <= tick_hz <= 240 (validated by the caller's config).
   Room(std::string id, double tick_hz, Nanos start, RoomLimits limits = {});
-  // Not copyable or movable: slots_ refers to objects_.
+  // Not copyable or movable: slots_ refers to ids_.
   Room(const Room&) = delete;
   Room& operator=(const Room&) = delete;
 
@@ -150,11 +150,14 @@ class Room {
   bool changes_since(Tick since, FrameSink& sink) const;
 
  private:
-  // Per object, kept small (80 bytes with an id of up to 15 bytes): a
-  // tick walks the moving ones, and a room may hold a million. The owner
-  // and position, which most objects lack, live in extras_.
+  // Per object, kept small (48 bytes, plus its id in ids_): a tick walks
+  // the moving ones, and a room may hold a million. While an object turns,
+  // its current orientation lives in turns_ (written there by each step)
+  // and `orientation` / `last_changed` here are stale: orientation_of() and
+  // last_changed_of() read the right one, and ending a turn writes both
+  // back. So a tick touches a moving object's turn and its id only. The
+  // owner and position, which most objects lack, live in extras_.
   struct Object {
-    std::string id;  // the one copy (slots_ hashes through it)
     glm::quat orientation;  // float storage: what frames carry
     glm::quat target;       // float too: "arrived" compares bit for bit
     Tick last_changed = 0;
@@ -166,29 +169,33 @@ class Room {
     std::optional<math::Vec3> position;
   };
   // slots_ holds slot numbers and finds them by id: hashing and comparing
-  // go through objects_[slot].id, so an id is stored once (4 bytes of
-  // index per object in the set, instead of a second copy of the id).
+  // go through ids_[slot], so an id is stored once (4 bytes of index per
+  // object in the set, instead of a second copy of the id).
   struct SlotHash {
     using is_transparent = void;
-    const std::vector<Object>* objects;
-    std::size_t operator()(std::uint32_t slot) const { return (*this)((*objects)[slot].id); }
+    const std::vector<std::string>* ids;
+    std::size_t operator()(std::uint32_t slot) const { return (*this)((*ids)[slot]); }
     std::size_t operator()(std::string_view id) const {
       return absl::Hash<absl::string_view>{}(absl::string_view(id.data(), id.size()));
     }
   };
   struct SlotEq {
     using is_transparent = void;
-    const std::vector<Object>* objects;
+    const std::vector<std::string>* ids;
     bool operator()(std::uint32_t a, std::uint32_t b) const { return a == b; }
-    bool operator()(std::uint32_t a, std::string_view id) const { return (*objects)[a].id == id; }
-    bool operator()(std::string_view id, std::uint32_t a) const { return (*objects)[a].id == id; }
+    bool operator()(std::uint32_t a, std::string_view id) const { return (*ids)[a] == id; }
+    bool operator()(std::string_view id, std::uint32_t a) const { return (*ids)[a] == id; }
   };
 
   void apply(const Command& command);
   void start_or_stop_turn(std::uint32_t slot);
-  void erase_turn(std::uint32_t slot);
+  // Ends the object's turn, if any, keeping the orientation it reached;
+  // `moved_at` is the tick of that orientation's frame.
+  void end_turn(std::uint32_t slot, Tick moved_at);
   void remove_slot(std::uint32_t slot);
-  ObjectInfo info(const Object& o) const;
+  glm::quat orientation_of(std::uint32_t slot) const noexcept;
+  Tick last_changed_of(std::uint32_t slot) const noexcept;
+  ObjectInfo info(std::uint32_t slot) const;
   std::optional<std::uint32_t> find(std::string_view id) const;
 
   std::string id_;
@@ -198,8 +205,9 @@ class Room {
   Tick last_tick_ = 0;
 
   std::vector<Object> objects_;  // by slot
+  std::vector<std::string> ids_;  // by slot, the one copy of each id
   absl::flat_hash_set<std::uint32_t, SlotHash, SlotEq> slots_{
-      0, SlotHash{&objects_}, SlotEq{&objects_}};
+      0, SlotHash{&ids_}, SlotEq{&ids_}};
   absl::flat_hash_map<std::uint32_t, Extra> extras_;  // by slot, only objects with either
   math::TurnSet turns_;
   std::vector<Command> pending_;

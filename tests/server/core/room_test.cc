@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <random>
 #include <string>
@@ -337,6 +338,91 @@ TEST_F(RoomTest, IdenticalInputsGiveIdenticalFrames) {
   for (std::size_t i = 0; i < a.frames.size(); ++i) {
     ASSERT_EQ(a.frames[i].objects, b.frames[i].objects) << i;
   }
+}
+
+// The room's views of its state agree with the frames it sent, whatever
+// mix of commands, creations and deletions came before: get_object()
+// reports each object's orientation as of its last frame and the tick of
+// that frame, snapshot() is the fold of every frame, and changes_since(k)
+// is the fold of the frames after k. (Turning objects keep their current
+// orientation in the turn set, at-rest ones in the object: this is what
+// checks that the two never disagree.)
+TEST_F(RoomTest, StateReadsAgreeWithTheFramesSent) {
+  std::mt19937_64 rng(4242);
+  std::uniform_int_distribution<int> pick_object(0, 29), pick_action(0, 99);
+  std::uniform_real_distribution<double> deg(-180, 180);
+  struct Seen {
+    Quat orientation;
+    Tick tick;
+  };
+  std::map<std::string, Seen> world;  // the fold of every frame
+  std::vector<Frame> frames;
+  int created = 0;
+  for (int step = 0; step < 400; ++step) {
+    for (int c = 0; c < 6; ++c) {
+      const std::string id = "o" + std::to_string(pick_object(rng));
+      const int action = pick_action(rng);
+      if (!room.has_object(id)) {
+        if (action < 50) {
+          ASSERT_TRUE(room.create_object({id, about_y(deg(rng)), 0.5 + action * 0.05, "", std::nullopt}).ok());
+          ++created;
+        }
+        continue;
+      }
+      if (action < 40) {
+        target(id, about_y(deg(rng)));
+      } else if (action < 50) {
+        ASSERT_TRUE(room.enqueue({id, Snap{about_y(deg(rng))}}).ok());
+      } else if (action < 60) {
+        ASSERT_TRUE(room.enqueue({id, RelativeTarget{about_y(deg(rng)), RelativeFrame::kWorld, action < 55}}).ok());
+      } else if (action < 70) {
+        ASSERT_TRUE(room.enqueue({id, SetSpeed{action < 65 ? 0.0 : 2.5}}).ok());
+      } else if (action < 74) {
+        ASSERT_TRUE(room.delete_object(id).ok());
+      }
+    }
+    const Frame& f = tick();
+    frames.push_back(f);
+    for (const auto& id : f.removed) world.erase(id);
+    for (const auto& [id, q] : f.objects) world[id] = Seen{q, f.tick};
+
+    ASSERT_EQ(world.size(), room.object_count()) << step;
+    for (const auto& [id, seen] : world) {
+      const auto info = room.get_object(id);
+      ASSERT_TRUE(info.ok()) << id;
+      ASSERT_EQ(info->orientation, seen.orientation) << id << " at step " << step;
+      ASSERT_EQ(info->last_changed_tick, seen.tick) << id << " at step " << step;
+    }
+    if (step % 25 == 24) {
+      RecordingSink snap;
+      room.snapshot(snap);
+      std::map<std::string, Quat> all;
+      for (const auto& [id, seen] : world) all[id] = seen.orientation;
+      ASSERT_EQ(snap.last().objects, all) << step;
+      for (std::size_t back : {1u, 3u, 10u}) {
+        const Tick since = f.tick - back;
+        RecordingSink catchup;
+        ASSERT_TRUE(room.changes_since(since, catchup));
+        std::map<std::string, Quat> changed;
+        std::vector<std::string> removed;
+        for (const Frame& g : frames) {
+          if (g.tick <= since) continue;
+          for (const auto& id : g.removed) {
+            changed.erase(id);
+            removed.push_back(id);
+          }
+          for (const auto& [id, q] : g.objects) changed[id] = q;
+        }
+        // An id deleted then created again is both removed and present.
+        ASSERT_EQ(catchup.last().objects, changed) << step << " since " << since;
+        std::sort(removed.begin(), removed.end());
+        std::vector<std::string> got = catchup.last().removed;
+        std::sort(got.begin(), got.end());
+        ASSERT_EQ(got, removed) << step << " since " << since;
+      }
+    }
+  }
+  EXPECT_GT(created, 30);
 }
 
 TEST_F(RoomTest, TicksOnTheScheduleWithASimulatedClock) {
