@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
+#include <cstring>
 #include <functional>
 #include <utility>
 
@@ -21,6 +23,17 @@ constexpr std::uint32_t kX = 1, kY = 2, kZ = 3, kW = 4;               // Quatern
 constexpr std::uint32_t kSequence = 1, kFirst = 2, kSecond = 3, kThird = 4, kUnit = 5,
                         kGimbalLock = 6;  // EulerAngles
 }  // namespace field
+
+// Raw writers for the per-object path: the caller has made room (see
+// FrameEncoder::room_for), so each piece is a store, not an append.
+char* put_varint_raw(char* p, std::uint64_t v) {
+  while (v >= 0x80) {
+    *p++ = static_cast<char>((v & 0x7f) | 0x80);
+    v >>= 7;
+  }
+  *p++ = static_cast<char>(v);
+  return p;
+}
 
 // A Quaternion message's body: the non-default components.
 std::size_t put_quaternion(char* out, const glm::quat& q) {
@@ -68,8 +81,26 @@ void FrameEncoder::begin(core::Tick tick, core::Nanos server_time) {
   server_time_ = server_time;
   objects_ = 0;
   removed_ = 0;
-  objects_bytes_.clear();  // clear() keeps the capacity of the last frame
-  removed_bytes_.clear();
+  // The head is written last, into the room left for it before the objects.
+  end_ = head_room();
+  if (buf_.size() < end_) buf_.resize(end_);
+  start_ = end_;
+  removed_bytes_.clear();  // clear() keeps the capacity of the last frame
+}
+
+std::size_t FrameEncoder::head_room() const noexcept {
+  // The largest head: frame tag and length (1 + 5), room id (1 + 5 +
+  // size), tick (1 + 10), server time (1 + 1, seconds 1 + 10, nanos 1 + 5),
+  // kind (1 + 1): 44 + size.
+  return 44 + room_id_.size();
+}
+
+char* FrameEncoder::room_for(std::size_t n) {
+  if (buf_.size() - end_ < n) {
+    // Grows geometrically; the frame's bytes so far are kept.
+    buf_.resize(std::max(buf_.size() * 2, end_ + n));
+  }
+  return buf_.data() + end_;
 }
 
 void FrameEncoder::object(std::string_view id, const glm::quat& orientation) {
@@ -88,14 +119,25 @@ void FrameEncoder::object(std::string_view id, const glm::quat& orientation) {
   const std::size_t id_field =
       id.empty() ? 0 : 1 + wire::varint_size(id.size()) + id.size();
   const std::size_t state_size = id_field + 1 + wire::varint_size(q_size) + q_size + euler.size();
-  std::string& out = objects_bytes_;
-  out.push_back(wire::tag(field::kObjects, wire::kLengthDelimited));
-  wire::put_varint(out, state_size);
-  if (!id.empty()) wire::put_bytes(out, field::kObjectId, id);
-  out.push_back(wire::tag(field::kOrientation, wire::kLengthDelimited));
-  wire::put_varint(out, q_size);
-  out.append(quaternion, q_size);
-  out += euler;
+  char* const first = room_for(1 + wire::varint_size(state_size) + state_size);
+  char* p = first;
+  *p++ = wire::tag(field::kObjects, wire::kLengthDelimited);
+  p = put_varint_raw(p, state_size);
+  if (!id.empty()) {
+    *p++ = wire::tag(field::kObjectId, wire::kLengthDelimited);
+    p = put_varint_raw(p, id.size());
+    std::memcpy(p, id.data(), id.size());
+    p += id.size();
+  }
+  *p++ = wire::tag(field::kOrientation, wire::kLengthDelimited);
+  *p++ = static_cast<char>(q_size);  // at most 20: one byte
+  std::memcpy(p, quaternion, q_size);
+  p += q_size;
+  if (!euler.empty()) {
+    std::memcpy(p, euler.data(), euler.size());
+    p += euler.size();
+  }
+  end_ += static_cast<std::size_t>(p - first);
 }
 
 void FrameEncoder::removed(std::string_view id) {
@@ -122,14 +164,20 @@ void FrameEncoder::end() {
   wire::put_bytes(head, field::kServerTime, time);
   if (kind_ != 0) wire::put_varint_field(head, field::kKind, static_cast<std::uint64_t>(kind_));
 
-  const std::size_t frame_size = head.size() + objects_bytes_.size() + removed_bytes_.size();
-  bytes_.clear();  // keeps its capacity
-  bytes_.reserve(1 + wire::varint_size(frame_size) + frame_size);
-  bytes_.push_back(wire::tag(field::kResponseFrame, wire::kLengthDelimited));
-  wire::put_varint(bytes_, frame_size);
-  bytes_ += head;
-  bytes_ += objects_bytes_;
-  bytes_ += removed_bytes_;
+  // Removals follow the objects (field order).
+  std::memcpy(room_for(removed_bytes_.size()), removed_bytes_.data(), removed_bytes_.size());
+  end_ += removed_bytes_.size();
+  const std::size_t body = end_ - head_room();  // objects and removals
+  const std::size_t frame_size = head.size() + body;
+  char prefix[6];
+  prefix[0] = wire::tag(field::kResponseFrame, wire::kLengthDelimited);
+  const std::size_t prefix_size =
+      static_cast<std::size_t>(put_varint_raw(prefix + 1, frame_size) - prefix);
+  // Right-aligned against the objects, so nothing after the head moves.
+  start_ = head_room() - head.size() - prefix_size;
+  assert(start_ <= head_room());  // head_room() bounds every head
+  std::memcpy(buf_.data() + start_, prefix, prefix_size);
+  std::memcpy(buf_.data() + start_ + prefix_size, head.data(), head.size());
 }
 
 bool FrameEncoder::wants(std::string_view id) const {

@@ -51,8 +51,11 @@ class FrameEncoder final : public core::FrameSink {
   void removed(std::string_view id) override;
   void end() override;
 
-  // After end(): the serialised SubscribeResponse.
-  const std::string& bytes() const noexcept { return bytes_; }
+  // After end(): the serialised SubscribeResponse, valid until the next
+  // begin().
+  std::string_view bytes() const noexcept {
+    return std::string_view(buf_.data() + start_, end_ - start_);
+  }
   core::Tick tick() const noexcept { return tick_; }
   // Objects and removals in the last frame (after the filter).
   std::size_t object_count() const noexcept { return objects_; }
@@ -68,13 +71,23 @@ class FrameEncoder final : public core::FrameSink {
   WallClock clock_;
   v1::FrameKind kind_ = v1::FRAME_KIND_DELTA;
   core::Nanos server_time_{0};
-  // This frame's ObjectState entries (field 5) and removed ids (field 6),
-  // each with its tag, kept apart so that the bytes follow field order
-  // whatever order the room reports them in. Reused: capacity is kept.
-  std::string objects_bytes_;
+  // Bytes reserved before the objects for the frame's head.
+  std::size_t head_room() const noexcept;
+  // Makes room for n more bytes at end_; returns where they go.
+  char* room_for(std::size_t n);
+
+  // The frame is built in place in buf_: head_room() bytes, then the
+  // ObjectState entries (field 5) written as the room reports them, then
+  // at end() the removed ids (field 6, gathered apart so that the bytes
+  // follow field order whatever order the room reports them in) and the
+  // head, right-aligned before the objects. The frame is buf_[start_,
+  // end_): no copy of the objects. buf_ only grows (a frame as big as the
+  // last costs no allocation); its size is its capacity, end_ the bytes
+  // used.
+  std::string buf_;
+  std::size_t start_ = 0, end_ = 0;
   std::string removed_bytes_;
   std::string euler_bytes_, euler_body_;  // scratch for one object's Euler field
-  std::string bytes_;
   core::Tick tick_ = 0;
   std::size_t objects_ = 0;
   std::size_t removed_ = 0;

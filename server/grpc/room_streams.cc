@@ -8,7 +8,7 @@
 namespace rotsync::grpc_service {
 namespace {
 
-::grpc::ByteBuffer to_byte_buffer(const std::string& bytes) {
+::grpc::ByteBuffer to_byte_buffer(std::string_view bytes) {
   // One copy into a gRPC slice; copies of the ByteBuffer share it.
   ::grpc::Slice slice(bytes.data(), bytes.size());
   return ::grpc::ByteBuffer(&slice, 1);

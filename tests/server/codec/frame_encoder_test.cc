@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <random>
 #include <string>
@@ -28,7 +29,7 @@ glm::quat about_x_90() { return glm::quat(kHf, kHf, 0, 0); }
 
 v1::SubscribeResponse decode(const FrameEncoder& e) {
   v1::SubscribeResponse r;
-  EXPECT_TRUE(r.ParseFromString(e.bytes()));
+  EXPECT_TRUE(r.ParseFromString(std::string(e.bytes())));
   return r;
 }
 
@@ -83,13 +84,61 @@ TEST(FrameEncoder, BytesAreAlsoASyncResponse) {
 
   const v1::SubscribeResponse sub = decode(e);
   v1::SyncResponse sync;
-  ASSERT_TRUE(sync.ParseFromString(e.bytes()));
+  ASSERT_TRUE(sync.ParseFromString(std::string(e.bytes())));
   ASSERT_TRUE(sync.has_frame());
   EXPECT_EQ(sync.frame().SerializeAsString(), sub.frame().SerializeAsString());
   EXPECT_EQ(sync.SerializeAsString(), e.bytes());
   EXPECT_EQ(sync.frame().objects_size(), 2);
   EXPECT_EQ(sync.frame().kind(), v1::FRAME_KIND_SNAPSHOT);
   EXPECT_TRUE(sync.frame().objects(1).has_euler());
+}
+
+// The head is written last, into room reserved before the objects: the
+// largest head there is (a long room id, the largest tick, a time before
+// 1970 whose seconds take ten bytes, nanos of five, a non-default kind)
+// must fit and match protobuf's bytes, and so must the smallest (empty
+// room id, tick 0, the epoch, no objects).
+TEST(FrameEncoder, TheLargestAndSmallestHeadsAreExact) {
+  struct Case {
+    std::string room;
+    core::Tick tick;
+    std::int64_t unix_nanos;
+    v1::FrameKind kind;
+  };
+  const std::vector<Case> cases = {
+      {std::string(300, 'r'), std::numeric_limits<core::Tick>::max(),
+       -1'000'000'000'000'000'001, v1::FRAME_KIND_COALESCED},
+      {"", 0, 0, v1::FRAME_KIND_DELTA},
+      {std::string(127, 'q'), 1, 999'999'999, v1::FRAME_KIND_SNAPSHOT},
+  };
+  for (const Case& c : cases) {
+    for (const int objects : {0, 1, 3000}) {
+      FrameEncoder e(c.room, {}, std::nullopt, WallClock{c.unix_nanos});
+      e.set_kind(c.kind);
+      e.begin(c.tick, core::Nanos(0));
+      v1::SubscribeResponse want;
+      v1::Frame* f = want.mutable_frame();
+      f->set_room_id(c.room);
+      f->set_tick(c.tick);
+      const TimestampParts t = timestamp_parts(c.unix_nanos);
+      f->mutable_server_time()->set_seconds(t.seconds);
+      f->mutable_server_time()->set_nanos(t.nanos);
+      f->set_kind(c.kind);
+      for (int i = 0; i < objects; ++i) {
+        const std::string id = "o" + std::to_string(i);
+        e.object(id, about_y_90());
+        v1::ObjectState* s = f->add_objects();
+        s->set_object_id(id);
+        to_proto(about_y_90(), s->mutable_orientation());
+      }
+      e.removed("gone");
+      f->add_removed_object_ids("gone");
+      e.end();
+      std::string expected;
+      ASSERT_TRUE(want.SerializeToString(&expected));
+      ASSERT_EQ(e.bytes(), expected) << c.room.size() << " " << objects;
+    }
+  }
 }
 
 TEST(FrameEncoder, KindIsStickyUntilSetAgain) {
