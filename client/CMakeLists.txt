@@ -16,3 +16,6 @@ target_link_libraries(rotsync_client
   PUBLIC rotsync::math absl::status absl::statusor
   PRIVATE rotsync::proto gRPC::grpc++)
 rotsync_warnings(rotsync_client)
+
+# The Python client (pure Python; its generated stubs).
+add_subdirectory(python)

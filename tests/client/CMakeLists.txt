@@ -23,3 +23,7 @@ if(TARGET rotsyncd)
   gtest_discover_tests(rotsync_client_test
     PROPERTIES LABELS "service" TIMEOUT 120)
 endif()
+
+# The clients in other languages (client/python), each against
+# real rotsyncd processes (label "service").
+add_subdirectory(python)

@@ -1,0 +1,20 @@
+"""rotsync_client: the Python client of rotsync.v1 (Debian's python3-grpcio).
+
+    from rotsync_client import Client, Target
+
+See client/python/README.md; the conventions are those of
+proto/rotsync/v1/rotsync.proto (quaternions (x, y, z, w), radians unless
+degrees=True, right-handed, +Z forward for look-at).
+"""
+from .client import Client
+from .errors import (AlreadyExistsError, InvalidArgumentError, NotFoundError,
+                     ResourceExhaustedError, RotsyncError, UnavailableError)
+from .streams import Subscription, SyncStream, TargetPusher
+from .targets import Target
+from .types import EulerState, Frame, ObjectInfo, ObjectState, RoomInfo
+
+__all__ = [
+    "Client", "Target", "Frame", "ObjectState", "EulerState", "ObjectInfo", "RoomInfo",
+    "Subscription", "SyncStream", "TargetPusher", "RotsyncError", "InvalidArgumentError",
+    "NotFoundError", "AlreadyExistsError", "ResourceExhaustedError", "UnavailableError",
+]

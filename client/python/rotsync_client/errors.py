@@ -1,0 +1,49 @@
+"""Errors: every failed call raises RotsyncError (or a subclass by code).
+
+The server answers a bad request with the most specific gRPC status and a
+message naming the field and the value (proto/rotsync/v1/rotsync.proto,
+"Errors"); `code` is the grpc.StatusCode and `details` that message.
+"""
+import grpc
+
+
+class RotsyncError(Exception):
+    def __init__(self, code, details):
+        super().__init__(f"{code.name}: {details}")
+        self.code = code
+        self.details = details
+
+
+class InvalidArgumentError(RotsyncError):
+    pass
+
+
+class NotFoundError(RotsyncError):
+    pass
+
+
+class AlreadyExistsError(RotsyncError):
+    pass
+
+
+class ResourceExhaustedError(RotsyncError):
+    pass
+
+
+class UnavailableError(RotsyncError):
+    pass
+
+
+_BY_CODE = {
+    grpc.StatusCode.INVALID_ARGUMENT: InvalidArgumentError,
+    grpc.StatusCode.NOT_FOUND: NotFoundError,
+    grpc.StatusCode.ALREADY_EXISTS: AlreadyExistsError,
+    grpc.StatusCode.RESOURCE_EXHAUSTED: ResourceExhaustedError,
+    grpc.StatusCode.UNAVAILABLE: UnavailableError,
+}
+
+
+def from_rpc_error(e):
+    """The RotsyncError for a grpc.RpcError raised by a call."""
+    code, details = e.code(), e.details() or ""
+    return _BY_CODE.get(code, RotsyncError)(code, details)

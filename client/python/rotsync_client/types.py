@@ -1,0 +1,95 @@
+"""What the client returns: plain, immutable values (no protobuf messages).
+
+Quaternions are tuples (x, y, z, w); angles in frames' Euler angles are
+degrees (what the server sends); ticks are ints; times are nanoseconds since
+the Unix epoch (int).
+"""
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Tuple
+
+Quat = Tuple[float, float, float, float]
+Vec3 = Tuple[float, float, float]
+
+
+def quat_tuple(m) -> Quat:
+    return (m.x, m.y, m.z, m.w)
+
+
+def timestamp_nanos(ts) -> int:
+    return ts.seconds * 1_000_000_000 + ts.nanos
+
+
+@dataclass(frozen=True)
+class RoomInfo:
+    room_id: str
+    tick_hz: float
+    object_count: int
+    moving_count: int
+    last_tick: int
+    missed_ticks: int
+    create_time_ns: int
+
+    @classmethod
+    def from_message(cls, m):
+        return cls(m.room_id, m.tick_hz, m.object_count, m.moving_count, m.last_tick,
+                   m.missed_ticks, timestamp_nanos(m.create_time))
+
+
+@dataclass(frozen=True)
+class ObjectInfo:
+    object_id: str
+    orientation: Quat
+    target: Quat
+    at_target: bool
+    max_speed: float  # rad/s
+    owner: str
+    position: Optional[Vec3]
+    last_changed_tick: int
+
+    @classmethod
+    def from_message(cls, m):
+        position = (m.position.x, m.position.y, m.position.z) if m.HasField("position") else None
+        return cls(m.object_id, quat_tuple(m.orientation), quat_tuple(m.target), m.at_target,
+                   m.max_speed_rad_per_s, m.owner, position, m.last_changed_tick)
+
+
+@dataclass(frozen=True)
+class EulerState:
+    sequence: str
+    angles: Tuple[float, float, float]  # degrees, in the order of the sequence
+    gimbal_lock: bool
+
+
+@dataclass(frozen=True)
+class ObjectState:
+    orientation: Quat
+    euler: Optional[EulerState] = None
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One frame of a Subscribe or Sync stream.
+
+    kind is "SNAPSHOT" (every watched object), "DELTA" (the objects changed
+    since the stream's previous frame) or "COALESCED" (the same, after the
+    server skipped frames this subscriber could not take in time). An empty
+    DELTA is a heartbeat."""
+    room_id: str
+    tick: int
+    server_time_ns: int
+    kind: str
+    objects: Dict[str, ObjectState] = field(default_factory=dict)
+    removed: List[str] = field(default_factory=list)
+
+    @classmethod
+    def from_message(cls, m, kind_names):
+        objects = {}
+        for o in m.objects:
+            euler = None
+            if o.HasField("euler"):
+                e = o.euler
+                euler = EulerState(e.sequence, (e.first, e.second, e.third), e.gimbal_lock)
+            objects[o.object_id] = ObjectState(quat_tuple(o.orientation), euler)
+        kind = kind_names.get(m.kind, str(m.kind))
+        return cls(m.room_id, m.tick, timestamp_nanos(m.server_time), kind, objects,
+                   list(m.removed_object_ids))

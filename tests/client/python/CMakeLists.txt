@@ -1,0 +1,13 @@
+# Python client tests (client/python) against real rotsyncd processes: every
+# target form converging tick by tick as the C++ library computes it
+# (build/bin/rotsync math), errors, health, reflection, the example.
+if(NOT TARGET rotsyncd OR NOT TARGET rotsync_python_stubs)
+  return()
+endif()
+add_test(NAME client_python
+  COMMAND ${ROTSYNC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_python_client.py -v
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(client_python PROPERTIES
+  LABELS "service"
+  TIMEOUT 180
+  ENVIRONMENT "ROTSYNCD=$<TARGET_FILE:rotsyncd>;ROTSYNC_CLI=$<TARGET_FILE:rotsync>;ROTSYNC_TEST_STUBS=${ROTSYNC_PYTHON_STUBS};ROTSYNC_PYTHON_STUBS=${ROTSYNC_PYTHON_STUBS}")
