@@ -10,8 +10,8 @@
 #                       set-target, watch...), through rotsync::client:
 #                       rpc_commands.cc adds them, rpc_common.* and
 #                       rpc_output.* hold what they share, room_commands.cc,
-#                       object_commands.cc, target_command.cc and
-#                       watch_command.cc define them.
+#                       object_commands.cc, target_command.cc,
+#                       watch_command.cc and health_command.cc define them.
 #   rotsync             main() only: wires the groups into one CLI11 app.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3.11 CONFIG REQUIRED)
@@ -44,7 +44,8 @@ add_library(rotsync_cli_rpc
   room_commands.cc
   object_commands.cc
   target_command.cc
-  watch_command.cc)
+  watch_command.cc
+  health_command.cc)
 target_link_libraries(rotsync_cli_rpc PUBLIC rotsync_cli_common
   PRIVATE rotsync::client)
 rotsync_warnings(rotsync_cli_rpc)

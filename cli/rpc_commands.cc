@@ -24,6 +24,7 @@ void add_rpc_commands(CLI::App& app, std::ostream& out, std::ostream& err,
   add_set_speed(app, env);
   add_set_target(app, env);
   add_watch(app, env);
+  add_health(app, env);
 }
 
 }  // namespace rotsync::cli

@@ -27,4 +27,7 @@ void add_set_target(CLI::App& app, const Env& env);
 // watch_command.cc
 void add_watch(CLI::App& app, const Env& env);
 
+// health_command.cc
+void add_health(CLI::App& app, const Env& env);
+
 }  // namespace rotsync::cli::rpc_internal

@@ -14,7 +14,7 @@ target_include_directories(rotsync_client
 target_compile_features(rotsync_client PUBLIC cxx_std_20)
 target_link_libraries(rotsync_client
   PUBLIC rotsync::math absl::status absl::statusor
-  PRIVATE rotsync::proto gRPC::grpc++)
+  PRIVATE rotsync::proto rotsync::health_proto gRPC::grpc++)
 rotsync_warnings(rotsync_client)
 
 # The Python client (pure Python; its generated stubs).

@@ -7,6 +7,7 @@
 #include <grpcpp/security/credentials.h>
 
 #include "connection.h"
+#include "grpc/health/v1/health.grpc.pb.h"
 #include "convert.h"
 
 namespace rotsync::client {
@@ -84,6 +85,35 @@ absl::StatusOr<Client> Client::connect(std::string address,
                                   " ms");
   }
   return Client(std::move(connection));
+}
+
+absl::StatusOr<HealthStatus> Client::health(std::string_view service) const {
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service(std::string(service));
+  grpc::health::v1::HealthCheckResponse response;
+  grpc::ClientContext context;
+  connection_->prepare_unary(context);
+  // A stub per call: health checks are rare, and Connection stays about
+  // the rotsync service.
+  const auto stub = grpc::health::v1::Health::NewStub(connection_->channel);
+  if (absl::Status s = to_absl(stub->Check(&context, request, &response)); !s.ok()) return s;
+  switch (response.status()) {
+    case grpc::health::v1::HealthCheckResponse::SERVING: return HealthStatus::kServing;
+    case grpc::health::v1::HealthCheckResponse::NOT_SERVING: return HealthStatus::kNotServing;
+    case grpc::health::v1::HealthCheckResponse::SERVICE_UNKNOWN:
+      return HealthStatus::kServiceUnknown;
+    default: return HealthStatus::kUnknown;
+  }
+}
+
+const char* health_status_name(HealthStatus s) noexcept {
+  switch (s) {
+    case HealthStatus::kServing: return "SERVING";
+    case HealthStatus::kNotServing: return "NOT_SERVING";
+    case HealthStatus::kServiceUnknown: return "SERVICE_UNKNOWN";
+    case HealthStatus::kUnknown: break;
+  }
+  return "UNKNOWN";
 }
 
 const std::string& Client::address() const noexcept {

@@ -540,6 +540,20 @@ class CliRpcTest(unittest.TestCase):
         self.server_error("watch", "no-such-room", "--count", "1",
                           code="NOT_FOUND")
 
+    # --- health ---------------------------------------------------------------
+
+    def test_health(self):
+        self.assertEqual(self.run_cli("health"), (0, "SERVING\n", ""))
+        rc, out, err = self.run_cli("health", "--service", "rotsync.v1.RotsyncService", "--json")
+        self.assertEqual(rc, 0, err)
+        self.assertEqual(json.loads(out),
+                         {"service": "rotsync.v1.RotsyncService", "status": "SERVING"})
+        # A service the server does not know: the server's NOT_FOUND, exit 1.
+        rc, out, err = self.run_cli("health", "--service", "no.such.Service")
+        self.assertEqual(rc, 1)
+        self.assertEqual(out, "")
+        self.assertTrue(err.startswith("rotsync health: NOT_FOUND: "), err)
+
     # --- everything -------------------------------------------------------------
 
     def test_unreachable_server_is_exit_3(self):
@@ -549,7 +563,7 @@ class CliRpcTest(unittest.TestCase):
         self.assertEqual(other.terminate(), 0)
         other.stderr.close()
         for args in (["list-rooms"], ["get-room", "x"],
-                     ["watch", "x", "--count", "1"]):
+                     ["watch", "x", "--count", "1"], ["health"]):
             with self.subTest(args=args):
                 rc, out, err = self.run_cli(*args, "--server", address,
                                             server=False)
@@ -562,7 +576,7 @@ class CliRpcTest(unittest.TestCase):
     def test_help(self):
         for cmd in ("create-room", "get-room", "list-rooms", "delete-room",
                     "create-object", "get", "list", "delete", "set-speed",
-                    "set-target", "watch"):
+                    "set-target", "watch", "health"):
             with self.subTest(cmd=cmd):
                 rc, out, err = self.run_cli(cmd, "--help", server=False)
                 self.assertEqual(rc, 0, err)

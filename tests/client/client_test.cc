@@ -212,6 +212,19 @@ TEST_F(ClientTest, SupportReadsTheReadyLine) {
   EXPECT_THAT(server_->ready_line(), HasSubstr("\"event\":\"ready\""));
 }
 
+// --- health --------------------------------------------------------------------
+
+TEST_F(ClientTest, HealthIsServingForTheServerAndTheService) {
+  auto whole = client_->health();
+  ASSERT_TRUE(whole.ok()) << whole.status();
+  EXPECT_EQ(*whole, rotsync::client::HealthStatus::kServing);
+  auto service = client_->health("rotsync.v1.RotsyncService");
+  ASSERT_TRUE(service.ok()) << service.status();
+  EXPECT_EQ(*service, rotsync::client::HealthStatus::kServing);
+  EXPECT_STREQ(rotsync::client::health_status_name(*service), "SERVING");
+  EXPECT_EQ(client_->health("no.such.Service").status().code(), absl::StatusCode::kNotFound);
+}
+
 TEST(Support, BadFlagFailsWithTheServersStderr) {
   auto server = testing_support::start(server_args({"--no-such-flag"}));
   ASSERT_FALSE(server.ok());

@@ -160,6 +160,15 @@ class Client {
   // One bidirectional stream: push targets and read the room's frames.
   SyncStream sync(std::string room_id, SubscribeOptions options = {}) const;
 
+  // --- health ---------------------------------------------------------------
+
+  // The server's answer to the standard gRPC health check (grpc.health.v1)
+  // for `service`: "" for the server as a whole, "rotsync.v1.RotsyncService"
+  // for the service. rotsyncd answers SERVING while it serves and
+  // NOT_SERVING once it shuts down. Errors: NOT_FOUND for a service the
+  // server does not know; UNAVAILABLE when it cannot be reached.
+  absl::StatusOr<HealthStatus> health(std::string_view service = "") const;
+
  private:
   explicit Client(std::shared_ptr<const internal::Connection> connection)
       : connection_(std::move(connection)) {}

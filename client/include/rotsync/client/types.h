@@ -109,4 +109,10 @@ struct Frame {
   std::vector<std::string> removed_object_ids;  // deleted since last frame
 };
 
+// A gRPC health check's answer (grpc.health.v1.HealthCheckResponse).
+enum class HealthStatus { kUnknown, kServing, kNotServing, kServiceUnknown };
+
+// "SERVING", "NOT_SERVING", "UNKNOWN", "SERVICE_UNKNOWN" (the proto's names).
+const char* health_status_name(HealthStatus s) noexcept;
+
 }  // namespace rotsync::client
