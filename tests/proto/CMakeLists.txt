@@ -20,3 +20,13 @@ add_test(NAME gen_api_docs
   COMMAND ${ROTSYNC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/gen_api_docs_test.py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(gen_api_docs PROPERTIES LABELS "unit")
+
+# The compatibility promise: proto/ against the last release's proto
+# (proto/released/), and a check that the check catches a breaking change.
+add_test(NAME buf_breaking
+  COMMAND ${ROTSYNC_BUF} breaking --against released/v1.0.0
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/proto)
+add_test(NAME buf_breaking_catches
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/buf_breaking_catches_test.sh ${ROTSYNC_BUF}
+          ${PROJECT_SOURCE_DIR}/proto)
+set_tests_properties(buf_breaking buf_breaking_catches PROPERTIES LABELS "api")
