@@ -24,6 +24,7 @@ if(TARGET rotsyncd)
     PROPERTIES LABELS "service" TIMEOUT 120)
 endif()
 
-# The clients in other languages (client/python), each against
+# The clients in other languages (client/python, client/node), each against
 # real rotsyncd processes (label "service").
 add_subdirectory(python)
+add_subdirectory(node)

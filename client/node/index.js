@@ -1,0 +1,30 @@
+'use strict';
+// @rotsync/client: the Node.js client of the rotsync.v1 gRPC service.
+// See README.md for the API and its conventions.
+
+const grpc = require('@grpc/grpc-js');
+const { RotsyncClient } = require('./src/client');
+const { Target } = require('./src/target');
+const { RotsyncError } = require('./src/errors');
+const { FrameStream, SyncStream, TargetPusher } = require('./src/streams');
+const { DEFAULT_PROTO_ROOT } = require('./src/proto');
+
+// Frame.kind values, as the client returns them.
+const FrameKind = Object.freeze({
+  SNAPSHOT: 'FRAME_KIND_SNAPSHOT',
+  DELTA: 'FRAME_KIND_DELTA',
+  COALESCED: 'FRAME_KIND_COALESCED',
+});
+
+module.exports = {
+  RotsyncClient,
+  Target,
+  RotsyncError,
+  FrameKind,
+  // gRPC status codes by name (Status.NOT_FOUND === 5), to compare with err.code.
+  Status: grpc.status,
+  FrameStream,
+  SyncStream,
+  TargetPusher,
+  DEFAULT_PROTO_ROOT,
+};

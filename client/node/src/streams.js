@@ -1,0 +1,263 @@
+'use strict';
+// The streaming calls as async iterators and promise-returning handles.
+//
+// grpc-js reports the end of every call once, with its 'status' event (OK or
+// not); that event, not 'error', is what these classes wait for, so an
+// ended call never leaves a rejected promise that nobody awaits.
+
+const grpc = require('@grpc/grpc-js');
+const { RotsyncError, toRotsyncError } = require('./errors');
+const { objectTargets } = require('./target');
+
+const DEFAULT_HIGH_WATER_MARK = 64;
+
+function statusError(status) {
+  return new RotsyncError(status.code, status.details, status.metadata);
+}
+
+/**
+ * The frames of a Subscribe or Sync call, as an async iterator. Breaking out
+ * of `for await` (or calling cancel()) cancels the call; a call the server
+ * ends with an error makes the next read reject with a RotsyncError, after
+ * every frame that arrived before it.
+ */
+class FrameStream {
+  constructor(call, { highWaterMark = DEFAULT_HIGH_WATER_MARK, onDone } = {}) {
+    this._call = call;
+    this._highWaterMark = highWaterMark;
+    this._frames = [];
+    this._readers = [];
+    this._status = null; // the call's final status, once grpc-js has it
+    this._drained = false; // every frame of the call has been queued
+    this._cancelled = false;
+    this._errorDelivered = false;
+    this._statusWaiters = [];
+    this._onDone = onDone;
+
+    call.on('data', (response) => this._onFrame(response.frame));
+    call.on('end', () => {
+      this._drained = true;
+      this._wakeReaders();
+    });
+    // Errors are reported again by 'status'; this listener only keeps an
+    // 'error' event from being thrown as an uncaught exception.
+    call.on('error', () => {});
+    call.on('status', (status) => this._onStatus(status));
+  }
+
+  _onFrame(frame) {
+    const reader = this._readers.shift();
+    if (reader) {
+      reader.resolve({ value: frame, done: false });
+      return;
+    }
+    this._frames.push(frame);
+    // Backpressure: stop reading (HTTP/2 flow control then holds the
+    // server, which coalesces frames for a slow subscriber).
+    if (this._frames.length >= this._highWaterMark) this._call.pause();
+  }
+
+  _onStatus(status) {
+    // grpc-js ends the readable side (so 'end' follows, after the frames it
+    // still buffers) just before this event, whatever the status.
+    this._status = status;
+    this._wakeReaders();
+    for (const waiter of this._statusWaiters.splice(0)) waiter(status);
+    if (this._onDone) this._onDone(this);
+  }
+
+  // The stream is over for its readers: the caller cancelled it, or every
+  // frame is queued and the status is known.
+  _finished() {
+    return this._cancelled || (this._status !== null && this._drained);
+  }
+
+  _wakeReaders() {
+    if (this._frames.length > 0 || !this._finished()) return;
+    for (const reader of this._readers.splice(0)) this._settleEnd(reader);
+  }
+
+  _settleEnd(reader) {
+    const status = this._status;
+    if (!this._cancelled && status && status.code !== grpc.status.OK && !this._errorDelivered) {
+      this._errorDelivered = true;
+      reader.reject(statusError(status));
+    } else {
+      reader.resolve({ value: undefined, done: true });
+    }
+  }
+
+  /** The next frame: {value: frame, done: false}, or {done: true} at the end. */
+  next() {
+    if (this._frames.length > 0) {
+      const frame = this._frames.shift();
+      if (this._frames.length < this._highWaterMark && this._call.isPaused()) this._call.resume();
+      return Promise.resolve({ value: frame, done: false });
+    }
+    return new Promise((resolve, reject) => {
+      const reader = { resolve, reject };
+      if (this._finished()) this._settleEnd(reader);
+      else this._readers.push(reader);
+    });
+  }
+
+  /** Called by `for await` on break: cancels the call. */
+  return() {
+    this.cancel();
+    return Promise.resolve({ value: undefined, done: true });
+  }
+
+  [Symbol.asyncIterator]() {
+    return this;
+  }
+
+  /** Cancels the call (the server sees CANCELLED); pending reads end. */
+  cancel() {
+    if (this._cancelled) return;
+    this._cancelled = true;
+    this._frames = [];
+    if (this._status === null) this._call.cancel();
+    for (const reader of this._readers.splice(0)) this._settleEnd(reader);
+  }
+
+  /**
+   * Resolves with the call's final status ({code, details, metadata}) once
+   * the call has ended, however it ended; never rejects.
+   */
+  status() {
+    if (this._status) return Promise.resolve(this._status);
+    return new Promise((resolve) => this._statusWaiters.push(resolve));
+  }
+}
+
+// Writes of a client-streaming call as promises: each resolves once grpc-js
+// has taken the message, or rejects when the call ended first.
+class Writes {
+  constructor(call) {
+    this._call = call;
+    this._pending = new Set();
+    this._ended = null; // once the call is over: the error later writes reject with
+    this._closed = false;
+    call.on('error', () => {}); // reported by status, see FrameStream
+  }
+
+  write(message) {
+    if (this._ended !== null) return Promise.reject(this._ended);
+    if (this._closed) return Promise.reject(new Error('send() after close()'));
+    return new Promise((resolve, reject) => {
+      const entry = { resolve, reject };
+      this._pending.add(entry);
+      this._call.write(message, (err) => {
+        if (!this._pending.delete(entry)) return;
+        if (err) reject(toRotsyncError(err));
+        else resolve();
+      });
+    });
+  }
+
+  halfClose() {
+    if (this._closed) return;
+    this._closed = true;
+    this._call.end();
+  }
+
+  ended(status) {
+    const error = status.code === grpc.status.OK
+      ? new Error('the call has ended') : statusError(status);
+    this._ended = error;
+    for (const entry of this._pending) {
+      if (status.code === grpc.status.OK) entry.resolve();
+      else entry.reject(error);
+    }
+    this._pending.clear();
+  }
+}
+
+/**
+ * A PushTargets call: send() batches of targets, then close() for the
+ * number the server accepted. A bad batch ends the call: close() (and any
+ * later send()) rejects with the server's status, which names the batch.
+ */
+class TargetPusher {
+  constructor(stub, callOptions, roomId, onDone) {
+    this.roomId = roomId;
+    this._result = new Promise((resolve, reject) => {
+      this._call = stub.pushTargets(callOptions, (err, response) => {
+        if (err) reject(toRotsyncError(err));
+        else resolve(response.acceptedCount);
+      });
+    });
+    // Awaited by close(); until then a failure must not be "unhandled".
+    this._result.catch(() => {});
+    this._writes = new Writes(this._call);
+    this._call.on('status', (status) => {
+      this._writes.ended(status);
+      onDone(this);
+    });
+  }
+
+  /** Sends one message: targets [{objectId, target}] for roomId (default: the pusher's room). */
+  send(targets, roomId = this.roomId) {
+    if (!roomId) return Promise.reject(new TypeError('send(targets, roomId): no room id'));
+    let entries;
+    try {
+      entries = objectTargets(targets);
+    } catch (err) {
+      return Promise.reject(err);
+    }
+    return this._writes.write({ roomId, targets: entries });
+  }
+
+  /** Half-closes the call; resolves with the accepted count (a number or string, see longs). */
+  close() {
+    this._writes.halfClose();
+    return this._result;
+  }
+
+  /** Cancels the call; targets already accepted stay. */
+  cancel() {
+    this._call.cancel();
+  }
+}
+
+/**
+ * A Sync call: an async iterator of frames that also sends. The first
+ * message must be the subscription (subscribe(), or sync(roomId, ...)).
+ * close() half-closes; the server then ends the stream with OK.
+ */
+class SyncStream extends FrameStream {
+  constructor(call, options) {
+    super(call, options);
+    this._writes = new Writes(call);
+    call.on('status', (status) => this._writes.ended(status));
+  }
+
+  /** Sends the subscription: roomId and {objectIds, eulerSequence}. */
+  subscribe(roomId, { objectIds = [], eulerSequence = '' } = {}) {
+    return this._writes.write({ subscribe: { roomId, objectIds, eulerSequence } });
+  }
+
+  /** Sends targets [{objectId, target}] for the subscribed room. */
+  send(targets) {
+    let entries;
+    try {
+      entries = objectTargets(targets);
+    } catch (err) {
+      return Promise.reject(err);
+    }
+    return this._writes.write({ targets: { targets: entries } });
+  }
+
+  /**
+   * Half-closes the client's side. Resolves once the server has ended the
+   * stream with OK (frames sent before that can still be read); rejects
+   * with a RotsyncError if it ended otherwise, unless the caller cancelled.
+   */
+  async close() {
+    this._writes.halfClose();
+    const status = await this.status();
+    if (status.code !== grpc.status.OK && !this._cancelled) throw statusError(status);
+  }
+}
+
+module.exports = { FrameStream, SyncStream, TargetPusher, DEFAULT_HIGH_WATER_MARK };

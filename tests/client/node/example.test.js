@@ -1,0 +1,31 @@
+'use strict';
+// The README's example script, client/node/examples/demo.js, run as a user
+// would against a real rotsyncd: it must finish, print frames and see both
+// objects arrive.
+
+const assert = require('node:assert/strict');
+const { execFile } = require('node:child_process');
+const path = require('node:path');
+const { it } = require('node:test');
+const { serverForFile, WAIT_MS } = require('./fixture');
+
+const DEMO = path.resolve(__dirname, '../../../client/node/examples/demo.js');
+const ctx = serverForFile();
+
+it('examples/demo.js creates a room, pushes targets and prints frames', async () => {
+  const { code, stdout, stderr } = await new Promise((resolve) => {
+    execFile(process.execPath, [DEMO, ctx.server.address], { timeout: 3 * WAIT_MS },
+      (err, out, errOut) => resolve({ code: err ? err.code : 0, stdout: out, stderr: errOut }));
+  });
+  assert.equal(code, 0, `demo.js failed\n${stdout}\n${stderr}`);
+  const lines = stdout.split('\n');
+  assert.equal(lines[0], 'health: SERVING');
+  assert.ok(lines.some((l) => /^tick \d+ SNAPSHOT turret /.test(l)), stdout);
+  assert.ok(lines.filter((l) => /^tick \d+ DELTA (turret|camera) /.test(l)).length >= 10, stdout);
+  // The turret ends at yaw 90 degrees.
+  assert.ok(lines.some((l) => /DELTA turret .* yaw 90\.0 /.test(l)), stdout);
+  assert.ok(lines.includes('both arrived'), stdout);
+  assert.ok(lines.includes('pushed, accepted: 1'), stdout);
+  // The demo deletes its room.
+  assert.deepEqual((await ctx.client.listRoomsPage()).rooms, []);
+});
