@@ -3,6 +3,7 @@
 #include <absl/strings/escaping.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <string_view>
 
@@ -168,6 +169,12 @@ absl::StatusOr<math::Quat> parse_axis_angle(const v1::AxisAngle& axis_angle,
 absl::StatusOr<double> parse_speed(double rad_per_s, const FieldPath& field) {
   if (!std::isfinite(rad_per_s) || rad_per_s < 0) {
     return invalid_argument(field, "must be finite and >= 0, got " +
+                                       math::format_number(rad_per_s));
+  }
+  constexpr double kLargest = std::numeric_limits<float>::max();
+  if (rad_per_s > kLargest) {
+    return invalid_argument(field, "must be at most " + math::format_number(kLargest) +
+                                       " (speeds are kept in single precision), got " +
                                        math::format_number(rad_per_s));
   }
   // -0 passes the check; the core and the wire should see a plain 0.

@@ -618,5 +618,15 @@ TEST(ParseSpeed, FiniteAndNonNegative) {
                  "speed: must be finite and >= 0, got -1e-300");
 }
 
+// The server keeps speeds in single precision: a double beyond float's
+// range would become infinite there (and turn like a snap).
+TEST(ParseSpeed, FiniteInSinglePrecision) {
+  const double largest = std::numeric_limits<float>::max();
+  EXPECT_EQ(*parse_speed(largest, "max_speed_rad_per_s"), largest);
+  EXPECT_INVALID(parse_speed(1e40, "max_speed_rad_per_s"),
+                 "max_speed_rad_per_s: must be at most 3.4028234663852886e+38 (speeds are kept in "
+                 "single precision), got 1e+40");
+}
+
 }  // namespace
 }  // namespace rotsync::codec
