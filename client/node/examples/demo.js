@@ -14,6 +14,11 @@ function show(q) {
   return `(${[q.x, q.y, q.z, q.w].map((c) => c.toFixed(4)).join(', ')})`;
 }
 
+// q and -q are the same rotation; frames carry single precision.
+function sameRotation(a, b) {
+  return Math.abs(a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w) > 1 - 1e-6;
+}
+
 async function main() {
   const client = new RotsyncClient(address);
   const roomId = `demo-${process.pid}`;
@@ -31,24 +36,27 @@ async function main() {
     // Subscribe first, so the snapshot shows where everything starts.
     const frames = client.subscribe(roomId, { eulerSequence: 'YXZ' });
     const moving = new Set(['turret', 'camera']);
+    // What each target resolves to: an object has arrived when a frame
+    // shows it there. (Not GetObject: it tells the present, while this loop
+    // may still be printing frames of the past.)
+    const goals = {};
     let count = 0;
     for await (const frame of frames) {
       if (frame.kind === FrameKind.SNAPSHOT) {
         // Yaw the turret 90 degrees (intrinsic YXZ: Unity's and Godot's
         // order); point the camera at the origin.
-        const resolved = await client.setTarget(roomId, 'turret',
+        goals.turret = await client.setTarget(roomId, 'turret',
           Target.euler('YXZ', 90, 0, 0, { degrees: true }));
-        console.log('turret target', show(resolved));
-        await client.setTarget(roomId, 'camera', Target.lookAtPoint([0, 0, 0], [0, 1, 0]));
+        console.log('turret target', show(goals.turret));
+        goals.camera = await client.setTarget(roomId, 'camera',
+          Target.lookAtPoint([0, 0, 0], [0, 1, 0]));
       }
       for (const o of frame.objects) {
         const e = o.euler;
         console.log(`tick ${frame.tick} ${frame.kind.replace('FRAME_KIND_', '')} ${o.objectId} `
           + `${show(o.orientation)} yaw ${e.first.toFixed(1)} pitch ${e.second.toFixed(1)}`);
-      }
-      if (frame.kind !== FrameKind.SNAPSHOT) {
-        for (const id of [...moving]) {
-          if ((await client.getObject(roomId, id)).atTarget) moving.delete(id);
+        if (frame.kind !== FrameKind.SNAPSHOT && sameRotation(o.orientation, goals[o.objectId])) {
+          moving.delete(o.objectId);
         }
       }
       if (moving.size === 0 || ++count >= MAX_FRAMES) break; // break cancels the stream

@@ -17,6 +17,11 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from rotsync_client import Client, Target  # noqa: E402
 
 
+def same_rotation(a, b):
+    """q and -q are the same rotation; frames carry single precision."""
+    return abs(sum(x * y for x, y in zip(a, b))) > 1 - 1e-6
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--server", default="127.0.0.1:50051", help="rotsyncd's HOST:PORT")
@@ -32,8 +37,13 @@ def main():
         c.create_object(room, "turret", max_speed=math.radians(180))
         c.create_object(room, "camera", max_speed=math.radians(90), position=(0, 2, 0))
         with c.subscribe(room, euler_sequence="YXZ") as frames:
-            c.set_target(room, "turret", Target.euler("YXZ", 90, 0, 0, degrees=True))
-            c.set_target(room, "camera", Target.look_at_point((5, 0, 5)))
+            # What each target resolves to, to see in the frames when it is
+            # reached (the frames, not a GetObject, which would show the
+            # present while this loop may still print the past).
+            goals = {
+                "turret": c.set_target(room, "turret", Target.euler("YXZ", 90, 0, 0, degrees=True)),
+                "camera": c.set_target(room, "camera", Target.look_at_point((5, 0, 5))),
+            }
             arrived = set()
             for n, frame in enumerate(frames):
                 if n >= args.frames:
@@ -44,13 +54,11 @@ def main():
                     print(f"tick {frame.tick:5d} {frame.kind:9s} {object_id:7s} "
                           f"q=({x:+.4f}, {y:+.4f}, {z:+.4f}, {w:+.4f}) "
                           f"YXZ=({yaw:+7.2f}, {pitch:+7.2f}, {roll:+7.2f}) deg")
-                if frame.kind == "DELTA":
-                    for object_id in ("turret", "camera"):
-                        if c.get_object(room, object_id).at_target:
-                            arrived.add(object_id)
-                    if len(arrived) == 2:
-                        print("both arrived")
-                        break
+                    if same_rotation(state.orientation, goals[object_id]):
+                        arrived.add(object_id)
+                if len(arrived) == 2:
+                    print("both arrived")
+                    break
         c.delete_room(room)
 
 
