@@ -28,9 +28,10 @@ COPY package.json package-lock.json ./
 COPY client/node/package.json client/node/package-lock.json client/node/
 RUN ./scripts/deps
 COPY . .
-# The README's test command: builds, then runs every test (servers on
+# The README's test command, without its container check (that check is
+# what runs this build): builds, then runs every test (servers on
 # 127.0.0.1 inside the build); the image exists only if they pass.
-RUN ROTSYNC_BUILD_DIR=/build ./scripts/test
+RUN ROTSYNC_BUILD_DIR=/build ./scripts/test --no-container
 
 FROM debian:bookworm
 ENV DEBIAN_FRONTEND=noninteractive
