@@ -7,7 +7,8 @@ add_library(rotsync_codec
   ids.cc
   target_codec.cc
   model_codec.cc
-  frame_encoder.cc)
+  frame_encoder.cc
+  request_parse.cc)
 add_library(rotsync::codec ALIAS rotsync_codec)
 target_include_directories(rotsync_codec PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

@@ -85,6 +85,25 @@ std::string hex(unsigned value, int digits) {
   return buf;
 }
 
+absl::Status bad_utf8(std::string_view value, const FieldPath& field, std::size_t at) {
+  const unsigned b = static_cast<unsigned char>(at < value.size() ? value[at] : 0);
+  const std::string what = at < value.size()
+                               ? "byte 0x" + hex(b, 2) + " at offset " + std::to_string(at)
+                               : "a character cut off at the end";
+  // A request may carry megabytes in one field: show the bytes around the
+  // bad one, not all of them.
+  constexpr std::size_t kShown = 64;
+  std::string shown;
+  if (value.size() <= kShown) {
+    shown = quoted(value);
+  } else {
+    const std::size_t from = at > kShown / 2 ? at - kShown / 2 : 0;
+    shown = (from > 0 ? "..." : "") + quoted(value.substr(from, kShown)) +
+            (from + kShown < value.size() ? "..." : "");
+  }
+  return invalid_argument(field, "must be valid UTF-8, got " + shown + " (" + what + ")");
+}
+
 absl::Status check(std::string_view value, const FieldPath& field,
                    std::uint32_t max_bytes, bool allow_empty) {
   if (value.empty()) {
@@ -97,16 +116,7 @@ absl::Status check(std::string_view value, const FieldPath& field,
                                        std::to_string(max_bytes));
   }
   const Utf8Scan r = scan(value);
-  if (r.bad_byte != kOk) {
-    const unsigned b = static_cast<unsigned char>(
-        r.bad_byte < value.size() ? value[r.bad_byte] : 0);
-    const std::string what =
-        r.bad_byte < value.size()
-            ? "byte 0x" + hex(b, 2) + " at offset " + std::to_string(r.bad_byte)
-            : "a character cut off at the end";
-    return invalid_argument(field, "must be valid UTF-8, got " + quoted(value) +
-                                       " (" + what + ")");
-  }
+  if (r.bad_byte != kOk) return bad_utf8(value, field, r.bad_byte);
   if (r.control_at != kOk) {
     return invalid_argument(
         field, "must not contain control characters, got " + quoted(value) +
@@ -126,6 +136,12 @@ absl::Status check_id(std::string_view value, const FieldPath& field,
 absl::Status check_label(std::string_view value, const FieldPath& field,
                          std::uint32_t max_bytes) {
   return check(value, field, max_bytes, true);
+}
+
+absl::Status check_utf8(std::string_view value, const FieldPath& field) {
+  const Utf8Scan r = scan(value);
+  if (r.bad_byte != kOk) return bad_utf8(value, field, r.bad_byte);
+  return absl::OkStatus();
 }
 
 }  // namespace rotsync::codec

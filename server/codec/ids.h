@@ -31,4 +31,10 @@ absl::Status check_id(std::string_view value, const FieldPath& field,
 absl::Status check_label(std::string_view value, const FieldPath& field,
                          std::uint32_t max_bytes);
 
+// OK, or INVALID_ARGUMENT naming `field` when `value` is not strict UTF-8
+// (the rule protobuf applies to proto3 string fields): "room_id: must be
+// valid UTF-8, got \"a\xff\" (byte 0xFF at offset 1)". Values longer than
+// 64 bytes are quoted only up to the bad byte's neighbourhood.
+absl::Status check_utf8(std::string_view value, const FieldPath& field);
+
 }  // namespace rotsync::codec

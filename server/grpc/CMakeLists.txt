@@ -4,10 +4,16 @@
 find_package(gRPC CONFIG REQUIRED)
 find_package(spdlog CONFIG REQUIRED)
 add_library(rotsync_grpc_service
+  call_lifecycle.cc
+  frame_reactor.cc
   frame_stream.cc
+  push_targets_reactor.cc
+  raw_message.cc
   room_streams.cc
+  rooms.cc
   rotsync_service.cc
-  stream_reactors.cc)
+  subscribe_reactor.cc
+  sync_reactor.cc)
 add_library(rotsync::grpc_service ALIAS rotsync_grpc_service)
 target_include_directories(rotsync_grpc_service PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

@@ -7,7 +7,7 @@
 namespace rotsync::grpc_service {
 
 FrameStream::FrameStream(Writer* writer, std::size_t max_queued, metrics::Metrics* metrics)
-    : writer_(writer), max_queued_(max_queued), metrics_(metrics) {}
+    : CallLifecycle(writer), writer_(writer), max_queued_(max_queued), metrics_(metrics) {}
 
 bool FrameStream::waiting_for_snapshot() const {
   std::lock_guard lock(mu_);
@@ -86,46 +86,6 @@ void FrameStream::on_write_done(bool ok) {
   if (finish_now) finish(*finish_now);
 }
 
-void FrameStream::request_finish(const ::grpc::Status& status) {
-  std::optional<::grpc::Status> finish_now;
-  {
-    std::lock_guard lock(mu_);
-    if (finish_status_) return;
-    finish_status_ = status;
-    finish_now = take_finish_locked();
-  }
-  if (finish_now) finish(*finish_now);
-}
-
-bool FrameStream::begin_op() {
-  std::lock_guard lock(mu_);
-  if (finish_status_) return false;
-  ++starting_ops_;
-  return true;
-}
-
-void FrameStream::end_op() {
-  std::optional<::grpc::Status> finish_now;
-  {
-    std::lock_guard lock(mu_);
-    --starting_ops_;
-    if (finish_status_) finish_now = take_finish_locked();
-  }
-  if (finish_now) finish(*finish_now);
-}
-
-bool FrameStream::finishing() const {
-  std::lock_guard lock(mu_);
-  return finish_status_.has_value();
-}
-
-void FrameStream::detach() {
-  std::lock_guard lock(mu_);
-  writer_ = nullptr;
-  finished_ = true;
-  if (!finish_status_) finish_status_ = ::grpc::Status::CANCELLED;
-}
-
 std::uint64_t FrameStream::frames_dropped() const {
   std::lock_guard lock(mu_);
   return queue_ ? queue_->dropped() : 0;
@@ -134,14 +94,6 @@ std::uint64_t FrameStream::frames_dropped() const {
 std::uint64_t FrameStream::catch_ups() const {
   std::lock_guard lock(mu_);
   return queue_ ? queue_->coalesced() : 0;
-}
-
-std::optional<::grpc::Status> FrameStream::take_finish_locked() {
-  if (finished_ || write_in_flight_ || starting_ops_ > 0 || writer_ == nullptr) {
-    return std::nullopt;
-  }
-  finished_ = true;
-  return finish_status_;
 }
 
 void FrameStream::write(const ::grpc::ByteBuffer& bytes, FrameType type) {
@@ -153,11 +105,9 @@ void FrameStream::write(const ::grpc::ByteBuffer& bytes, FrameType type) {
       metrics_->frame_sent(size, type == FrameType::kCoalesced);
     }
   }
-  // writer_ cannot be detached here: OnDone needs Finish, and Finish waits
+  // The reactor cannot be done here: OnDone needs Finish, and Finish waits
   // for this write (write_in_flight_ is set).
   writer_->start_write(bytes);
 }
-
-void FrameStream::finish(const ::grpc::Status& status) { writer_->finish(status); }
 
 }  // namespace rotsync::grpc_service

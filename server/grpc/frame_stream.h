@@ -1,16 +1,6 @@
-// FrameStream: the sending side of one stream (Subscribe, Sync) and the
-// one place that decides when the stream's reactor may write and finish.
-//
-// gRPC's reactor rules, which this class enforces for its reactor:
-//   * at most one write in flight (StartWrite ... OnWriteDone);
-//   * Finish exactly once, never while a write this class started is in
-//     flight or while a read or write is being started, and also after
-//     OnCancel (or OnDone never runs);
-//   * no StartWrite or StartRead after Finish.
-// A reaction may run inline inside StartWrite/StartRead/Finish when they are
-// called from a thread that is not gRPC's, so no lock is ever held while
-// calling the Writer: decisions are taken under the stream's mutex, actions
-// after it is released.
+// FrameStream: the sending side of one stream (Subscribe, Sync): at most
+// one write in flight (StartWrite ... OnWriteDone), and Finish only once it
+// has completed (CallLifecycle, the rules shared with every stream).
 //
 // Frames come from the room's publisher (the tick thread): the stream's
 // snapshot first (start()), then offer()ed frames in tick order, bounded by
@@ -28,6 +18,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "server/core/tick_schedule.h"
+#include "server/grpc/call_lifecycle.h"
 #include "server/grpc/stream_queue.h"
 
 namespace rotsync::metrics {
@@ -36,17 +27,14 @@ class Metrics;
 
 namespace rotsync::grpc_service {
 
-class FrameStream {
+class FrameStream final : public CallLifecycle {
  public:
   // The stream's reactor. Called without any lock held, never concurrently
   // for the same stream's writes.
-  class Writer {
+  class Writer : public CallLifecycle::Finisher {
    public:
-    virtual ~Writer() = default;
     // StartWrite(bytes): the bytes must stay alive until OnWriteDone.
     virtual void start_write(const ::grpc::ByteBuffer& bytes) = 0;
-    // Finish(status). Called once.
-    virtual void finish(const ::grpc::Status& status) = 0;
   };
 
   enum class FrameType { kSnapshot, kDelta, kCoalesced };
@@ -82,19 +70,9 @@ class FrameStream {
   void offer_catch_up(core::Tick tick, const ::grpc::ByteBuffer& frame, FrameType type);
 
   // --- from the reactor (gRPC threads) and the service ---
+  // (request_finish, begin_op/end_op, finishing, detach: CallLifecycle.)
 
   void on_write_done(bool ok);
-  // Ends the stream with `status` as soon as the rules allow (the first
-  // request wins; later ones are ignored).
-  void request_finish(const ::grpc::Status& status);
-  // Brackets a StartRead (or any other operation) the reactor starts itself:
-  // begin_op() is false once the stream is finishing (do not start it);
-  // otherwise Finish waits until end_op().
-  bool begin_op();
-  void end_op();
-  bool finishing() const;
-  // The reactor is done (OnDone): never call it again.
-  void detach();
 
   // Counters, for tests and logs.
   std::uint64_t frames_dropped() const;
@@ -103,21 +81,15 @@ class FrameStream {
  private:
   using Queue = StreamQueue<::grpc::ByteBuffer>;
 
-  // Under mu_: may Finish now? Then returns the status to finish with.
-  std::optional<::grpc::Status> take_finish_locked();
+  bool busy_locked() const override { return write_in_flight_; }
   void write(const ::grpc::ByteBuffer& bytes, FrameType type);
-  void finish(const ::grpc::Status& status);
 
-  Writer* writer_;  // null after detach()
+  Writer* const writer_;  // used only while a write is in flight (never detached then)
   const std::size_t max_queued_;
   metrics::Metrics* const metrics_;
 
-  mutable std::mutex mu_;
-  std::optional<Queue> queue_;               // guarded by mu_; set by start()
-  bool write_in_flight_ = false;             // guarded by mu_
-  int starting_ops_ = 0;                     // guarded by mu_
-  std::optional<::grpc::Status> finish_status_;  // guarded by mu_: requested
-  bool finished_ = false;                    // guarded by mu_: Finish called
+  std::optional<Queue> queue_;    // guarded by mu_; set by start()
+  bool write_in_flight_ = false;  // guarded by mu_
 };
 
 }  // namespace rotsync::grpc_service

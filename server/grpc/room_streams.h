@@ -59,7 +59,7 @@ class RoomStreams final : public runtime::RoomPublisher {
   // when the room was closed (deleted): the caller answers NOT_FOUND.
   bool add(std::shared_ptr<FrameStream> stream, const codec::SubscribeOptions& options);
   void remove(const FrameStream* stream);
-  std::size_t subscriber_count() const;
+  std::size_t subscriber_count() const override;
 
   // Ends every stream with `status` (server shutdown).
   void finish_all(const ::grpc::Status& status);

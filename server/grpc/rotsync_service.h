@@ -1,62 +1,78 @@
 // RotsyncService: rotsync.v1.RotsyncService over the runtime's rooms, on
 // gRPC's callback API. Internal to server/grpc: executables use service.h.
 //
-// Every handler validates its request completely (server/codec) before it
-// touches a room, so a rejected request changes nothing; then it holds the
-// room's lock for the lookup or the queued command only (microseconds; up
-// to one tick's work when the tick thread holds it). Nothing here waits on
-// the network: frames leave through RoomStreams and FrameStream, which start
-// at most one write per stream and never block.
+// Every method is registered raw (raw_message.h): the service parses each
+// request itself, so a body protobuf refuses gets INVALID_ARGUMENT naming
+// what could not be parsed, and frames serialised once are the same bytes
+// for every stream.
 //
-// Subscribe and Sync are registered as raw methods (ByteBuffer), so that a
-// frame serialised once is the same bytes for every stream.
+// Every call takes the same path before it touches a room (unary() for the
+// unary methods, the reactors' start for streams): the server is serving;
+// the request parses; its ids are valid; then the handler, which validates
+// the rest completely (server/codec) before it takes the room's lock, so a
+// rejected request changes nothing. Targets, from SetTarget, batches and
+// streams alike, go through apply_targets(). The room's lock is held for
+// the lookup or the queued command only (microseconds; up to one tick's
+// work when the tick thread holds it). Nothing here waits on the network:
+// frames leave through RoomStreams and FrameStream, which start at most one
+// write per stream and never block.
 //
 // Thread-safety: handlers run on gRPC's threads concurrently; everything
-// shared is guarded (see RoomRegistry, RoomStreams, FrameStream).
+// shared is guarded (see Rooms, RoomStreams, FrameStream).
 #pragma once
 
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 
 #include <absl/container/flat_hash_map.h>
 #include <grpcpp/grpcpp.h>
 
+#include "rotsync/math/types.h"
 #include "rotsync/v1/rotsync.grpc.pb.h"
+#include "server/codec/field_path.h"
 #include "server/codec/model_codec.h"
-#include "server/config/server_config.h"
-#include "server/core/clock.h"
+#include "server/grpc/call_lifecycle.h"
 #include "server/grpc/frame_stream.h"
+#include "server/grpc/rooms.h"
 #include "server/grpc/service.h"
-#include "server/runtime/room_registry.h"
-
-namespace rotsync::metrics {
-class Metrics;
-}
 
 namespace rotsync::grpc_service {
 
-// Every method on the callback API; Subscribe and Sync raw.
-using ServiceBase = v1::RotsyncService::WithCallbackMethod_CreateRoom<
-    v1::RotsyncService::WithCallbackMethod_GetRoom<
-    v1::RotsyncService::WithCallbackMethod_ListRooms<
-    v1::RotsyncService::WithCallbackMethod_DeleteRoom<
-    v1::RotsyncService::WithCallbackMethod_CreateObject<
-    v1::RotsyncService::WithCallbackMethod_GetObject<
-    v1::RotsyncService::WithCallbackMethod_ListObjects<
-    v1::RotsyncService::WithCallbackMethod_DeleteObject<
-    v1::RotsyncService::WithCallbackMethod_SetObjectSpeed<
-    v1::RotsyncService::WithCallbackMethod_SetTarget<
-    v1::RotsyncService::WithCallbackMethod_BatchSetTargets<
-    v1::RotsyncService::WithCallbackMethod_PushTargets<
+// Every method on the callback API, raw.
+using ServiceBase = v1::RotsyncService::WithRawCallbackMethod_CreateRoom<
+    v1::RotsyncService::WithRawCallbackMethod_GetRoom<
+    v1::RotsyncService::WithRawCallbackMethod_ListRooms<
+    v1::RotsyncService::WithRawCallbackMethod_DeleteRoom<
+    v1::RotsyncService::WithRawCallbackMethod_CreateObject<
+    v1::RotsyncService::WithRawCallbackMethod_GetObject<
+    v1::RotsyncService::WithRawCallbackMethod_ListObjects<
+    v1::RotsyncService::WithRawCallbackMethod_DeleteObject<
+    v1::RotsyncService::WithRawCallbackMethod_SetObjectSpeed<
+    v1::RotsyncService::WithRawCallbackMethod_SetTarget<
+    v1::RotsyncService::WithRawCallbackMethod_BatchSetTargets<
+    v1::RotsyncService::WithRawCallbackMethod_PushTargets<
     v1::RotsyncService::WithRawCallbackMethod_Subscribe<
     v1::RotsyncService::WithRawCallbackMethod_Sync<
     v1::RotsyncService::Service>>>>>>>>>>>>>>;
+
+using ::grpc::ByteBuffer;
+using ::grpc::CallbackServerContext;
+using ::grpc::ServerUnaryReactor;
+
+// One target of a request: SetTarget's own fields, or one ObjectTarget of
+// a batch or a stream message. `target` is null when the field is unset.
+struct TargetEntry {
+  const std::string* object_id;
+  const v1::Target* target;
+};
 
 class RotsyncService final : public ServiceBase {
  public:
@@ -71,80 +87,78 @@ class RotsyncService final : public ServiceBase {
   bool wait_idle(std::chrono::system_clock::time_point deadline);
   // Open streams (Subscribe, Sync, PushTargets).
   std::uint32_t open_streams() const { return open_streams_.load(); }
+  // A room made in-process (the demo room), as CreateRoom makes one.
+  absl::StatusOr<Rooms::Room> create_room(const std::string& id, double tick_hz);
 
-  // Unary methods.
-  ::grpc::ServerUnaryReactor* CreateRoom(::grpc::CallbackServerContext* context,
-                                         const v1::CreateRoomRequest* request,
-                                         v1::CreateRoomResponse* response) override;
-  ::grpc::ServerUnaryReactor* GetRoom(::grpc::CallbackServerContext* context,
-                                      const v1::GetRoomRequest* request,
-                                      v1::GetRoomResponse* response) override;
-  ::grpc::ServerUnaryReactor* ListRooms(::grpc::CallbackServerContext* context,
-                                        const v1::ListRoomsRequest* request,
-                                        v1::ListRoomsResponse* response) override;
-  ::grpc::ServerUnaryReactor* DeleteRoom(::grpc::CallbackServerContext* context,
-                                         const v1::DeleteRoomRequest* request,
-                                         v1::DeleteRoomResponse* response) override;
-  ::grpc::ServerUnaryReactor* CreateObject(::grpc::CallbackServerContext* context,
-                                           const v1::CreateObjectRequest* request,
-                                           v1::CreateObjectResponse* response) override;
-  ::grpc::ServerUnaryReactor* GetObject(::grpc::CallbackServerContext* context,
-                                        const v1::GetObjectRequest* request,
-                                        v1::GetObjectResponse* response) override;
-  ::grpc::ServerUnaryReactor* ListObjects(::grpc::CallbackServerContext* context,
-                                          const v1::ListObjectsRequest* request,
-                                          v1::ListObjectsResponse* response) override;
-  ::grpc::ServerUnaryReactor* DeleteObject(::grpc::CallbackServerContext* context,
-                                           const v1::DeleteObjectRequest* request,
-                                           v1::DeleteObjectResponse* response) override;
-  ::grpc::ServerUnaryReactor* SetObjectSpeed(::grpc::CallbackServerContext* context,
-                                             const v1::SetObjectSpeedRequest* request,
-                                             v1::SetObjectSpeedResponse* response) override;
-  ::grpc::ServerUnaryReactor* SetTarget(::grpc::CallbackServerContext* context,
-                                        const v1::SetTargetRequest* request,
-                                        v1::SetTargetResponse* response) override;
-  ::grpc::ServerUnaryReactor* BatchSetTargets(::grpc::CallbackServerContext* context,
-                                              const v1::BatchSetTargetsRequest* request,
-                                              v1::BatchSetTargetsResponse* response) override;
+  // --- unary methods ---
+  ServerUnaryReactor* CreateRoom(CallbackServerContext* context, const ByteBuffer* request,
+                                 ByteBuffer* response) override;
+  ServerUnaryReactor* GetRoom(CallbackServerContext* context, const ByteBuffer* request,
+                              ByteBuffer* response) override;
+  ServerUnaryReactor* ListRooms(CallbackServerContext* context, const ByteBuffer* request,
+                                ByteBuffer* response) override;
+  ServerUnaryReactor* DeleteRoom(CallbackServerContext* context, const ByteBuffer* request,
+                                 ByteBuffer* response) override;
+  ServerUnaryReactor* CreateObject(CallbackServerContext* context, const ByteBuffer* request,
+                                   ByteBuffer* response) override;
+  ServerUnaryReactor* GetObject(CallbackServerContext* context, const ByteBuffer* request,
+                                ByteBuffer* response) override;
+  ServerUnaryReactor* ListObjects(CallbackServerContext* context, const ByteBuffer* request,
+                                  ByteBuffer* response) override;
+  ServerUnaryReactor* DeleteObject(CallbackServerContext* context, const ByteBuffer* request,
+                                   ByteBuffer* response) override;
+  ServerUnaryReactor* SetObjectSpeed(CallbackServerContext* context, const ByteBuffer* request,
+                                     ByteBuffer* response) override;
+  ServerUnaryReactor* SetTarget(CallbackServerContext* context, const ByteBuffer* request,
+                                ByteBuffer* response) override;
+  ServerUnaryReactor* BatchSetTargets(CallbackServerContext* context, const ByteBuffer* request,
+                                      ByteBuffer* response) override;
 
-  // Streaming methods.
-  ::grpc::ServerReadReactor<v1::PushTargetsRequest>* PushTargets(
-      ::grpc::CallbackServerContext* context, v1::PushTargetsResponse* response) override;
-  ::grpc::ServerWriteReactor<::grpc::ByteBuffer>* Subscribe(
-      ::grpc::CallbackServerContext* context, const ::grpc::ByteBuffer* request) override;
-  ::grpc::ServerBidiReactor<::grpc::ByteBuffer, ::grpc::ByteBuffer>* Sync(
-      ::grpc::CallbackServerContext* context) override;
+  // --- streaming methods (stream reactors: *_reactor.cc) ---
+  ::grpc::ServerReadReactor<ByteBuffer>* PushTargets(CallbackServerContext* context,
+                                                     ByteBuffer* response) override;
+  ::grpc::ServerWriteReactor<ByteBuffer>* Subscribe(CallbackServerContext* context,
+                                                    const ByteBuffer* request) override;
+  ::grpc::ServerBidiReactor<ByteBuffer, ByteBuffer>* Sync(CallbackServerContext* context) override;
 
-  // --- for the stream reactors (stream_reactors.cc) ---
+  // --- for the stream reactors ---
   // A stream may open: not shutting down, under --max-streams. On success
   // the stream is counted, and ended by begin_shutdown(), until
   // close_stream().
-  absl::Status open_stream(const char* kind, const std::shared_ptr<FrameStream>& stream);
-  void close_stream(const char* kind, const FrameStream* stream);
+  absl::Status open_stream(const char* kind, const std::shared_ptr<CallLifecycle>& stream);
+  void close_stream(const char* kind, const CallLifecycle* stream);
   void rpc_finished(const char* method, const ::grpc::Status& status);
-  // Validates and queues targets for one room (SetTarget, batches, streams).
-  // `field` prefixes error paths ("targets", or "message 3: targets").
-  absl::Status apply_targets(const std::string& room_id,
-                             const google::protobuf::RepeatedPtrField<v1::ObjectTarget>& targets,
-                             const codec::FieldPath& field, std::size_t* accepted);
-  absl::StatusOr<std::shared_ptr<runtime::RoomHub>> subscribe_target(
-      const codec::SubscribeOptions& options);
+  // Validates and queues targets for one room: the one path of SetTarget,
+  // BatchSetTargets, PushTargets and Sync. All or nothing: the first bad
+  // entry is named and nothing is queued. `field` names the repeated field
+  // ("targets", "targets.targets"), whose entries are named by index; with
+  // `single`, the one entry's fields are named as they are (SetTarget's
+  // "object_id", "target"). `resolved`, when given, receives the first
+  // entry's target as SetTargetResponse reports it.
+  absl::Status apply_targets(std::string_view room_id, std::span<const TargetEntry> entries,
+                             const codec::FieldPath& field, bool single,
+                             std::optional<math::Quat>* resolved = nullptr);
+  absl::Status apply_targets(
+      std::string_view room_id,
+      const google::protobuf::RepeatedPtrField<v1::ObjectTarget>& targets,
+      const codec::FieldPath& field);
+  // The room a subscription is for, after checking that its objects exist.
+  absl::StatusOr<Rooms::Room> subscription_room(const codec::SubscribeOptions& options);
   const ServiceDeps& deps() const { return deps_; }
+  absl::Status check_serving() const;
+  absl::Status check_id(std::string_view id, const codec::FieldPath& field) const;
 
  private:
-  absl::Status check_serving() const;
-  absl::Status check_room_id(const std::string& id) const;
-  absl::Status check_object_id(const std::string& id) const;
-  // Runs body() (returning absl::Status) when the server is serving, and
-  // answers with its status.
-  template <typename Body>
-  ::grpc::ServerUnaryReactor* unary(::grpc::CallbackServerContext* context, const char* method,
-                                    Body&& body);
-  ::grpc::ServerUnaryReactor* finish(::grpc::CallbackServerContext* context, const char* method,
-                                     const absl::Status& status);
+  // The path of every unary call: parses `raw` into a Request, runs
+  // body(request, &response) when the server is serving, serialises the
+  // response and answers with the status.
+  template <typename Request, typename Response, typename Body>
+  ServerUnaryReactor* unary(CallbackServerContext* context, const char* method,
+                            const ByteBuffer* raw, ByteBuffer* out, Body&& body);
   void notify_idle();
 
   ServiceDeps deps_;
+  Rooms rooms_;
   std::atomic<bool> shutting_down_{false};
   std::atomic<std::uint32_t> open_streams_{0};
   std::atomic<std::uint32_t> unary_running_{0};
@@ -152,7 +166,7 @@ class RotsyncService final : public ServiceBase {
   std::condition_variable idle_cv_;
   mutable std::mutex streams_mu_;
   // Open streams, for begin_shutdown(). Guarded by streams_mu_.
-  absl::flat_hash_map<const FrameStream*, std::weak_ptr<FrameStream>> streams_;
+  absl::flat_hash_map<const CallLifecycle*, std::weak_ptr<CallLifecycle>> streams_;
 };
 
 // absl::Status -> grpc::Status, code for code.

@@ -10,6 +10,9 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <string>
+
+#include <absl/status/statusor.h>
 
 #include <grpcpp/grpcpp.h>
 
@@ -55,6 +58,11 @@ class Service {
   bool wait_idle(std::chrono::system_clock::time_point deadline);
   // Open streams (Subscribe, Sync, PushTargets).
   std::uint32_t open_streams() const;
+  // A room made in-process (the demo room), the way CreateRoom makes one:
+  // with its subscriber streams, the configured limits, ticking from now.
+  // `tick_hz` must be valid (config::kMinTickHz..kMaxTickHz).
+  absl::StatusOr<std::shared_ptr<runtime::RoomHub>> create_room(const std::string& id,
+                                                                double tick_hz);
 
  private:
   std::unique_ptr<RotsyncService> impl_;

@@ -9,7 +9,6 @@
 #include <spdlog/spdlog.h>
 
 #include "rotsync/math/quaternion.h"
-#include "server/grpc/room_streams.h"
 
 namespace rotsync::rotsyncd {
 namespace {
@@ -26,17 +25,9 @@ math::Quat random_orientation(std::mt19937_64& rng) {
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<DemoRoom>> DemoRoom::start(
-    const config::ServerConfig& config, runtime::RoomRegistry& rooms, const core::Clock& clock,
-    codec::WallClock wall_clock, const std::function<void()>& rooms_changed) {
-  const std::int64_t created = wall_clock.unix_nanos(clock.now());
-  core::RoomLimits limits;
-  limits.max_objects = config.max_objects_per_room;
-  auto hub = rooms.create(config.demo_room, config.tick_hz, clock.now(), limits, created,
-                          std::make_unique<grpc_service::RoomStreams>(
-                              config.demo_room, wall_clock,
-                              grpc_service::RoomStreams::idle_frame_ticks(
-                                  config.idle_frame_interval_ms, config.tick_hz)));
+absl::StatusOr<std::unique_ptr<DemoRoom>> DemoRoom::start(const config::ServerConfig& config,
+                                                         grpc_service::Service& service) {
+  auto hub = service.create_room(config.demo_room, config.tick_hz);
   if (!hub.ok()) return hub.status();
   {
     std::lock_guard lock((*hub)->mu);
@@ -48,7 +39,6 @@ absl::StatusOr<std::unique_ptr<DemoRoom>> DemoRoom::start(
       if (auto s = (*hub)->room.create_object(spec); !s.ok()) return s;
     }
   }
-  if (rooms_changed) rooms_changed();
   std::unique_ptr<DemoRoom> demo(new DemoRoom(std::move(*hub)));
   demo->thread_ = std::thread([d = demo.get()] { d->run(); });
   spdlog::info("demo room '{}': {} objects turning toward random targets", config.demo_room,

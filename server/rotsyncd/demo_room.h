@@ -13,28 +13,24 @@
 #pragma once
 
 #include <condition_variable>
-#include <functional>
 #include <memory>
 #include <mutex>
 #include <thread>
 
 #include <absl/status/statusor.h>
 
-#include "server/codec/model_codec.h"
 #include "server/config/server_config.h"
-#include "server/core/clock.h"
+#include "server/grpc/service.h"
 #include "server/runtime/room_registry.h"
 
 namespace rotsync::rotsyncd {
 
 class DemoRoom {
  public:
-  // The room config.demo_room with its objects; errors as CreateRoom's.
+  // The room config.demo_room with its objects, made by the service as
+  // CreateRoom makes rooms; errors as CreateRoom's.
   static absl::StatusOr<std::unique_ptr<DemoRoom>> start(const config::ServerConfig& config,
-                                                         runtime::RoomRegistry& rooms,
-                                                         const core::Clock& clock,
-                                                         codec::WallClock wall_clock,
-                                                         const std::function<void()>& rooms_changed);
+                                                         grpc_service::Service& service);
   ~DemoRoom();
 
  private:

@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include <google/protobuf/stubs/logging.h>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
@@ -55,6 +56,18 @@ rotsync::codec::WallClock wall_clock(const rotsync::core::Clock& steady) {
   const auto unix_now = std::chrono::duration_cast<std::chrono::nanoseconds>(
       std::chrono::system_clock::now().time_since_epoch());
   return {unix_now.count() - steady.now().count()};
+}
+
+// Protobuf logs its own complaint about each request it refuses (bad UTF-8
+// in a string field, to stderr). The client already gets the reason in its
+// status; the log gets it at debug, through the server's logger.
+void protobuf_log(google::protobuf::LogLevel level, const char* file, int line,
+                  const std::string& message) {
+  if (level >= google::protobuf::LOGLEVEL_FATAL) {
+    spdlog::critical("protobuf {}:{}: {}", file, line, message);
+  } else {
+    spdlog::debug("protobuf: {}", message);
+  }
 }
 
 rotsync::metrics::StateTotals totals(const rotsync::runtime::RoomRegistry& rooms) {
@@ -125,8 +138,7 @@ int serve(const rotsync::config::ServerConfig& config, const sigset_t& stop_sign
   for (auto& d : drivers) d->start();
   std::unique_ptr<rotsync::rotsyncd::DemoRoom> demo;
   if (!config.demo_room.empty()) {
-    auto created = rotsync::rotsyncd::DemoRoom::start(config, rooms, clock, wall_clock(clock),
-                                                      wake_drivers);
+    auto created = rotsync::rotsyncd::DemoRoom::start(config, service);
     if (!created.ok()) {
       spdlog::critical("cannot create the demo room (--demo-room): {}",
                        std::string(created.status().message()));
@@ -183,6 +195,7 @@ int main(int argc, char** argv) {
   const rotsync::config::ServerConfig& config = *parsed.config;
 
   spdlog::set_default_logger(rotsync::rotsyncd::make_logger(config));
+  google::protobuf::SetLogHandler(&protobuf_log);
   if (!parsed.config_file.empty()) spdlog::info("settings read from {}", parsed.config_file);
   return serve(config, stop_signals);
 }

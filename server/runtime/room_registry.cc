@@ -15,7 +15,7 @@ absl::Status not_found(std::string_view id) {
 
 absl::StatusOr<std::shared_ptr<RoomHub>> RoomRegistry::create(
     const std::string& id, double tick_hz, core::Nanos start, core::RoomLimits limits,
-    std::int64_t create_unix_nanos, std::unique_ptr<RoomPublisher> publisher) {
+    std::int64_t create_unix_nanos, std::shared_ptr<RoomPublisher> publisher) {
   std::unique_lock lock(mu_);
   if (rooms_.contains(id)) {
     return absl::AlreadyExistsError("room '" + id + "' already exists");

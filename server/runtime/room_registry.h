@@ -35,6 +35,8 @@ class RoomPublisher {
   virtual void publish() = 0;
   // The room is being deleted: end every subscription.
   virtual void close() = 0;
+  // Subscribers registered now (any thread).
+  virtual std::size_t subscriber_count() const = 0;
 };
 
 // room.id() and room.tick_hz() never change and may be read without `mu`.
@@ -45,7 +47,7 @@ struct RoomHub {
 
   std::mutex mu;
   core::Room room;                             // guarded by mu
-  std::unique_ptr<RoomPublisher> publisher;    // set once, before the first tick
+  std::shared_ptr<RoomPublisher> publisher;    // set once, before the first tick
   const std::int64_t create_unix_nanos;        // wall-clock creation time
 };
 
@@ -58,7 +60,7 @@ class RoomRegistry {
   absl::StatusOr<std::shared_ptr<RoomHub>> create(
       const std::string& id, double tick_hz, core::Nanos start,
       core::RoomLimits limits, std::int64_t create_unix_nanos,
-      std::unique_ptr<RoomPublisher> publisher);
+      std::shared_ptr<RoomPublisher> publisher);
   // NOT_FOUND.
   absl::StatusOr<std::shared_ptr<RoomHub>> get(std::string_view id) const;
   // NOT_FOUND. Returns the removed hub (its publisher is closed).

@@ -4,7 +4,8 @@ add_executable(rotsync_codec_test
   geometry_codec_test.cc
   target_codec_test.cc
   model_codec_test.cc
-  frame_encoder_test.cc)
+  frame_encoder_test.cc
+  request_parse_test.cc)
 target_link_libraries(rotsync_codec_test PRIVATE
   rotsync::codec GTest::gmock GTest::gtest_main)
 set_target_properties(rotsync_codec_test PROPERTIES

@@ -434,6 +434,7 @@ class NullPublisher : public runtime::RoomPublisher, public core::FrameSink {
   void after_tick(const core::Room&) override {}
   void publish() override {}
   void close() override {}
+  std::size_t subscriber_count() const override { return 0; }
   void begin(core::Tick, core::Nanos) override {}
   void object(std::string_view, const glm::quat&) override {}
   void removed(std::string_view) override {}

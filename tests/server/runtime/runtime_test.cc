@@ -33,6 +33,7 @@ class RecordingPublisher : public RoomPublisher, public core::FrameSink {
     cv.notify_all();
   }
   void close() override { closed = true; }
+  std::size_t subscriber_count() const override { return 0; }
 
   core::Tick current_tick = 0;
   int objects = 0;
