@@ -1,5 +1,6 @@
 add_subdirectory(config)   # settings, defaults, validation
 add_subdirectory(core)     # rooms, objects, ticks: no gRPC, no clock reads
+add_subdirectory(limits)   # per-principal fair-share limits: no gRPC, no clock reads
 add_subdirectory(runtime)  # rooms under locks, the tick thread
 add_subdirectory(codec)    # proto <-> core, frame encoding
 add_subdirectory(metrics)  # Prometheus metrics
