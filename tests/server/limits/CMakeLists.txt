@@ -1,4 +1,6 @@
 add_executable(rotsync_limits_test
+  client_registry_test.cc
+  client_test.cc
   token_bucket_test.cc)
 target_link_libraries(rotsync_limits_test PRIVATE rotsync::limits GTest::gtest_main)
 set_target_properties(rotsync_limits_test PROPERTIES
