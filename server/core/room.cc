@@ -83,6 +83,7 @@ absl::Status Room::delete_object(std::string_view id) {
                                "' not found in room '" + id_ + "'");
   }
   removed_.emplace_back(id);
+  deleted_.insert_or_assign(std::string(id), pending_.size());
   remove_slot(*slot);
   return absl::OkStatus();
 }
@@ -221,11 +222,17 @@ absl::Status Room::enqueue_all(std::vector<Command> commands) {
   return absl::OkStatus();
 }
 
-void Room::apply(const Command& command) {
+void Room::apply(const Command& command, std::size_t index) {
   // Commands were checked against the objects when queued; an object
-  // deleted since has nothing left to apply to.
+  // deleted since has nothing left to apply to, and one created again with
+  // its id is another object: the commands queued before the deletion are
+  // not for it. Only ids deleted since the last tick need the check.
   const auto slot = find(command.object_id);
   if (!slot) return;
+  if (!deleted_.empty()) {
+    const auto it = deleted_.find(command.object_id);
+    if (it != deleted_.end() && index < it->second) return;
+  }
   Object& o = objects_[*slot];
   std::visit(Visitor{
                  [&](const AbsoluteTarget& t) { o.target = to_float(t.orientation); },
@@ -278,7 +285,8 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
                          FrameSink& sink) {
   // 1. Commands, in arrival order.
   applying_.swap(pending_);
-  for (const Command& c : applying_) apply(c);
+  for (std::size_t i = 0; i < applying_.size(); ++i) apply(applying_[i], i);
+  deleted_.clear();
   // Each touched object once, in slot order (deterministic either way).
   std::sort(dirty_.begin(), dirty_.end());
   dirty_.erase(std::unique(dirty_.begin(), dirty_.end()), dirty_.end());

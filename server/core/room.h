@@ -109,7 +109,9 @@ class Room {
   // INVALID_ARGUMENT for a bad spec, ALREADY_EXISTS, RESOURCE_EXHAUSTED at
   // limits.max_objects. The object appears in the next tick's frame.
   absl::Status create_object(const ObjectSpec& spec);
-  // NOT_FOUND. The deletion appears in the next tick's frame.
+  // NOT_FOUND. The deletion appears in the next tick's frame. Commands
+  // queued for the object are dropped with it: an object created again
+  // with the same id before the next tick starts from its creation state.
   absl::Status delete_object(std::string_view id);
   absl::StatusOr<ObjectInfo> get_object(std::string_view id) const;
   // Ordered by id, from the first id greater than `after` (pagination),
@@ -164,6 +166,7 @@ class Room {
     float max_speed = 0;
     std::int32_t turn = -1;  // index in turns_, -1 at rest
   };
+  static_assert(sizeof(Object) == 48, "a tick walks a million of them: keep 48 bytes");
   struct Extra {
     std::string owner;
     std::optional<math::Vec3> position;
@@ -187,7 +190,8 @@ class Room {
     bool operator()(std::string_view id, std::uint32_t a) const { return (*ids)[a] == id; }
   };
 
-  void apply(const Command& command);
+  // `index`: the command's position in the tick's list.
+  void apply(const Command& command, std::size_t index);
   void start_or_stop_turn(std::uint32_t slot);
   // Ends the object's turn, if any, keeping the orientation it reached;
   // `moved_at` is the tick of that orientation's frame.
@@ -216,6 +220,12 @@ class Room {
   std::vector<std::uint32_t> snaps_;     // slots whose orientation they set
   std::vector<std::string> created_;     // ids created since the last tick
   std::vector<std::string> removed_;     // ids deleted since the last tick
+  // The same ids, each with the number of commands queued before its
+  // latest deletion: those were sent to the deleted object, and an object
+  // created again with its id before the tick must not receive them.
+  // (A per-object incarnation number would cost 8 bytes per object: it
+  // does not fit in Object's padding.)
+  absl::flat_hash_map<std::string, std::size_t> deleted_;
   struct Removal {
     Tick tick;  // the first tick whose frame carried it
     std::string id;

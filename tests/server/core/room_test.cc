@@ -6,6 +6,7 @@
 #include <map>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rotsync/math/quaternion.h"
@@ -273,6 +274,70 @@ TEST_F(RoomTest, ChangesSinceCoalescesWhatASubscriberMissed) {
   ASSERT_TRUE(room.changes_since(next - 1, none));
   EXPECT_TRUE(none.last().objects.empty());
   EXPECT_TRUE(none.last().removed.empty());
+}
+
+// Commands queued for an object are its own: deleting it drops them, and
+// an object created again with the same id before the tick starts from
+// its creation state, whatever its predecessor was sent (each kind of
+// command; a batch too). Commands sent after the re-creation apply.
+TEST_F(RoomTest, ARecreatedObjectDoesNotInheritTheCommandsOfTheDeletedOne) {
+  const Quat born = about_y(20);
+  const std::vector<std::pair<std::string, CommandKind>> kinds = {
+      {"target", AbsoluteTarget{about_y(120)}},
+      {"relative", RelativeTarget{about_y(45), RelativeFrame::kWorld}},
+      {"relative local", RelativeTarget{about_y(45), RelativeFrame::kLocal}},
+      {"relative snap", RelativeTarget{about_y(45), RelativeFrame::kWorld, true}},
+      {"snap", Snap{about_y(-70)}},
+      {"speed", SetSpeed{0.25}},
+  };
+  for (const bool batch : {false, true}) {
+    for (const auto& [name, kind] : kinds) {
+      SCOPED_TRACE(name + (batch ? " (batch)" : ""));
+      const std::string id = "a" + std::to_string(next);
+      create(id, 1.0, about_y(-30));
+      tick();
+      if (batch) {
+        ASSERT_TRUE(room.enqueue_all({{id, kind}, {id, kind}}).ok());
+      } else {
+        ASSERT_TRUE(room.enqueue({id, kind}).ok());
+      }
+      ASSERT_TRUE(room.delete_object(id).ok());
+      create(id, 2.0, born);
+      const Quat created_as = room.get_object(id)->orientation;
+      const Frame f = tick();  // a copy: the next ticks grow sink.frames
+      EXPECT_EQ(f.removed, std::vector<std::string>{id});
+      ASSERT_EQ(f.objects.count(id), 1u);
+      EXPECT_EQ(f.objects.at(id), created_as);
+      for (int k = 0; k < 3; ++k) {
+        const auto info = *room.get_object(id);
+        EXPECT_EQ(info.orientation, created_as) << k;
+        EXPECT_TRUE(info.at_target) << k;
+        EXPECT_LT(angle_between(info.target, born), 1e-7) << k;
+        EXPECT_FLOAT_EQ(static_cast<float>(info.max_speed_rad_per_s), 2.0f) << k;
+        EXPECT_EQ(info.last_changed_tick, f.tick) << k;
+        EXPECT_TRUE(tick().objects.empty()) << k;
+      }
+      EXPECT_EQ(room.moving_count(), 0u);
+    }
+  }
+}
+
+TEST_F(RoomTest, CommandsSentAfterARecreationApply) {
+  create("a", 1.0);
+  target("a", about_y(-90));
+  ASSERT_TRUE(room.delete_object("a").ok());
+  create("a", 1.0);
+  target("a", about_y(90));                                  // dropped
+  ASSERT_TRUE(room.enqueue({"a", SetSpeed{0.5}}).ok());      // dropped
+  ASSERT_TRUE(room.delete_object("a").ok());
+  create("a", 2.0);
+  ASSERT_TRUE(room.enqueue({"a", SetSpeed{3.0}}).ok());  // the third one's
+  target("a", about_y(60));
+  const Frame& f = tick();
+  const auto info = *room.get_object("a");
+  EXPECT_FLOAT_EQ(static_cast<float>(info.max_speed_rad_per_s), 3.0f);
+  EXPECT_LT(angle_between(info.target, about_y(60)), 1e-7);
+  EXPECT_NEAR(angle_between(identity(), f.objects.at("a")), 3.0 / kHz, 1e-6);
 }
 
 TEST_F(RoomTest, ChangesSinceRefusesWhenDeletionsAreForgotten) {
