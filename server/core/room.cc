@@ -242,16 +242,14 @@ void Room::apply(const Command& command, std::size_t index) {
                                            ? math::compose(current, t.rotation)
                                            : math::compose(t.rotation, current));
                    if (t.snap) {
-                     end_turn(*slot, last_tick_);
+                     begin_snap(*slot);
                      o.orientation = o.target;
-                     snaps_.push_back(*slot);
                    }
                  },
                  [&](const Snap& s) {
-                   end_turn(*slot, last_tick_);
+                   begin_snap(*slot);
                    o.target = to_float(s.orientation);
                    o.orientation = o.target;
-                   snaps_.push_back(*slot);
                  },
                  [&](const SetSpeed& s) {
                    o.max_speed = static_cast<float>(s.max_speed_rad_per_s);
@@ -259,6 +257,11 @@ void Room::apply(const Command& command, std::size_t index) {
              },
              command.kind);
   dirty_.push_back(*slot);  // deduplicated by the tick
+}
+
+void Room::begin_snap(std::uint32_t slot) {
+  snaps_.push_back(SnapRecord{slot, orientation_of(slot), last_changed_of(slot)});
+  end_turn(slot, last_tick_);
 }
 
 void Room::start_or_stop_turn(std::uint32_t slot) {
@@ -290,19 +293,29 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
   // Each touched object once, in slot order (deterministic either way).
   std::sort(dirty_.begin(), dirty_.end());
   dirty_.erase(std::unique(dirty_.begin(), dirty_.end()), dirty_.end());
-  std::sort(snaps_.begin(), snaps_.end());
+  // Stable: an object's first snap of the tick comes first, with the state
+  // the previous frames left it in.
+  const auto by_slot = [](const SnapRecord& a, const SnapRecord& b) { return a.slot < b.slot; };
+  std::stable_sort(snaps_.begin(), snaps_.end(), by_slot);
   std::vector<std::uint32_t> snapped;
   for (const std::uint32_t slot : dirty_) {
     Object& o = objects_[slot];
-    if (std::binary_search(snaps_.begin(), snaps_.end(), slot)) {
-      // The snap ended any turn (apply()); a target that came after it in
-      // this tick starts a new one from the snapped orientation (then the
-      // moving objects' loop announces it).
-      o.last_changed = tick;
-      start_or_stop_turn(slot);
-      if (o.turn < 0) snapped.push_back(slot);
+    // A snap ended any turn (apply()); a target that came after it in this
+    // tick starts a new one from the snapped orientation, and the moving
+    // objects' loop announces it.
+    start_or_stop_turn(slot);
+    if (o.turn >= 0) continue;
+    const auto snap = std::lower_bound(snaps_.begin(), snaps_.end(),
+                                       SnapRecord{slot, {}, 0}, by_slot);
+    if (snap == snaps_.end() || snap->slot != slot) continue;
+    if (same_orientation(o.orientation, snap->orientation)) {
+      // Snapped to where it was (q or -q): no change, so no frame entry,
+      // and the bits and tick the frames last carried stay.
+      o.orientation = snap->orientation;
+      o.last_changed = snap->last_changed;
     } else {
-      start_or_stop_turn(slot);
+      o.last_changed = tick;
+      snapped.push_back(slot);
     }
   }
   dirty_.clear();

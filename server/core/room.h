@@ -4,7 +4,8 @@
 // tick, the room
 //   1. applies the commands received since the previous tick, in arrival
 //      order (for an object's target the last one wins; relative rotations
-//      compose in order; a snap sets the orientation at once),
+//      compose in order; a snap sets the orientation at once; one to
+//      where the object already is, q or -q, changes nothing),
 //   2. advances every moving object toward its target by at most
 //      max_speed * period of true 3D angle (rotsync::math::TurnSet, closed
 //      form from the start of each turn, so nothing drifts),
@@ -196,6 +197,8 @@ class Room {
   // Ends the object's turn, if any, keeping the orientation it reached;
   // `moved_at` is the tick of that orientation's frame.
   void end_turn(std::uint32_t slot, Tick moved_at);
+  // Records the object's state, then ends its turn (a snap follows).
+  void begin_snap(std::uint32_t slot);
   void remove_slot(std::uint32_t slot);
   glm::quat orientation_of(std::uint32_t slot) const noexcept;
   Tick last_changed_of(std::uint32_t slot) const noexcept;
@@ -217,7 +220,14 @@ class Room {
   std::vector<Command> pending_;
   std::vector<Command> applying_;  // the tick's commands (keeps its capacity)
   std::vector<std::uint32_t> dirty_;     // slots touched by this tick's commands
-  std::vector<std::uint32_t> snaps_;     // slots whose orientation they set
+  // A snap by this tick's commands, with the object's state before it: a
+  // snap that leaves the object where it was is no change.
+  struct SnapRecord {
+    std::uint32_t slot;
+    glm::quat orientation;  // as the last frame carried it
+    Tick last_changed;
+  };
+  std::vector<SnapRecord> snaps_;        // in command order
   std::vector<std::string> created_;     // ids created since the last tick
   std::vector<std::string> removed_;     // ids deleted since the last tick
   // The same ids, each with the number of commands queued before its

@@ -213,6 +213,78 @@ TEST_F(RoomTest, SnappedRelativeRotationSetsOrientationAtOnce) {
   EXPECT_EQ(room.moving_count(), 0u);
 }
 
+// A snap to where the object already is (q, or -q: the same orientation)
+// changes nothing: no frame entry, the same last_changed_tick, the same
+// stored bits (not flipped to -q). So for a relative snap by the
+// identity, and a snap away and back within one tick.
+TEST_F(RoomTest, ASnapToTheCurrentOrientationChangesNothing) {
+  const Quat q = about_y(37);
+  const Quat y10 = about_y(10);
+  const std::vector<std::pair<std::string, std::vector<CommandKind>>> cases = {
+      {"snap q", {Snap{q}}},
+      {"snap -q", {Snap{-q}}},
+      {"relative snap by identity, world", {RelativeTarget{identity(), RelativeFrame::kWorld, true}}},
+      {"relative snap by identity, local", {RelativeTarget{identity(), RelativeFrame::kLocal, true}}},
+      {"relative snap by -identity", {RelativeTarget{-identity(), RelativeFrame::kWorld, true}}},
+      {"snap away and back", {Snap{y10}, Snap{-q}}},
+  };
+  for (const auto& [name, commands] : cases) {
+    SCOPED_TRACE(name);
+    const std::string id = "a" + std::to_string(next);
+    create(id, 1.0, q);
+    const Frame created = tick();
+    ASSERT_EQ(created.objects.count(id), 1u);
+    const auto before = *room.get_object(id);
+    for (const CommandKind& c : commands) ASSERT_TRUE(room.enqueue({id, c}).ok());
+    const Frame f = tick();
+    EXPECT_EQ(f.objects.count(id), 0u);
+    const auto after = *room.get_object(id);
+    EXPECT_EQ(after.last_changed_tick, before.last_changed_tick);
+    EXPECT_EQ(after.orientation, before.orientation);  // bit for bit, same sign
+    EXPECT_TRUE(after.at_target);
+    EXPECT_EQ(room.moving_count(), 0u);
+    RecordingSink snap;
+    room.snapshot(snap);
+    EXPECT_EQ(snap.last().objects.at(id), before.orientation);
+  }
+}
+
+// The target held as -orientation (a target of -q is q): a relative snap
+// by the identity sets the orientation to that target, still q.
+TEST_F(RoomTest, ARelativeSnapByTheIdentityDoesNotFlipTheSign) {
+  const Quat q = about_y(-50);
+  create("a", 1.0, q);
+  tick();
+  target("a", -q);
+  EXPECT_TRUE(tick().objects.empty());
+  const auto before = *room.get_object("a");
+  ASSERT_TRUE(before.at_target);
+  ASSERT_TRUE(room.enqueue({"a", RelativeTarget{identity(), RelativeFrame::kWorld, true}}).ok());
+  EXPECT_TRUE(tick().objects.empty());
+  const auto after = *room.get_object("a");
+  EXPECT_EQ(after.orientation, before.orientation);
+  EXPECT_EQ(after.last_changed_tick, before.last_changed_tick);
+}
+
+// A turning object snapped to the orientation it has reached stops there:
+// it did not move in this tick, so the frame does not carry it.
+TEST_F(RoomTest, SnappingATurningObjectWhereItIsStopsItWithoutAFrameEntry) {
+  create("a", 1.0);
+  target("a", about_y(90));
+  tick();
+  tick();
+  const auto before = *room.get_object("a");
+  ASSERT_FALSE(before.at_target);
+  ASSERT_TRUE(room.enqueue({"a", Snap{-before.orientation}}).ok());
+  EXPECT_TRUE(tick().objects.empty());
+  const auto after = *room.get_object("a");
+  EXPECT_EQ(after.orientation, before.orientation);
+  EXPECT_EQ(after.last_changed_tick, before.last_changed_tick);
+  EXPECT_TRUE(after.at_target);
+  EXPECT_EQ(room.moving_count(), 0u);
+  EXPECT_TRUE(tick().objects.empty());
+}
+
 TEST_F(RoomTest, SpeedChangeAppliesFromTheNextTick) {
   create("a", 1.0);
   target("a", about_y(90));
