@@ -82,8 +82,10 @@ absl::Status Room::delete_object(std::string_view id) {
     return absl::NotFoundError("object '" + std::string(id) +
                                "' not found in room '" + id_ + "'");
   }
-  removed_.emplace_back(id);
-  deleted_.insert_or_assign(std::string(id), pending_.size());
+  // Deleted again after a re-creation in the same tick: one removal.
+  if (deleted_.insert_or_assign(std::string(id), pending_.size()).second) {
+    removed_.emplace_back(id);
+  }
   remove_slot(*slot);
   return absl::OkStatus();
 }
@@ -386,8 +388,11 @@ std::optional<TickStats> Room::tick_if_due(Nanos now, FrameSink& sink) {
 bool Room::changes_since(Tick since, FrameSink& sink) const {
   if (since < removal_log_horizon_) return false;
   sink.begin(last_tick_, schedule_.deadline(last_tick_));
+  // An id deleted, re-created and deleted again is in the log more than
+  // once: a frame lists it once.
+  absl::flat_hash_set<std::string_view> removed;
   for (const Removal& r : removal_log_) {
-    if (r.tick > since) sink.removed(r.id);
+    if (r.tick > since && removed.insert(r.id).second) sink.removed(r.id);
   }
   for (std::uint32_t slot = 0; slot < objects_.size(); ++slot) {
     if (last_changed_of(slot) > since) sink.object(ids_[slot], orientation_of(slot));

@@ -10,7 +10,10 @@
 //      max_speed * period of true 3D angle (rotsync::math::TurnSet, closed
 //      form from the start of each turn, so nothing drifts),
 //   3. reports to a FrameSink the objects whose orientation changed in this
-//      tick, and the objects created and deleted since the previous tick.
+//      tick, and the objects created and deleted since the previous tick
+//      (an id at most once among the deletions; an id deleted and created
+//      again is both deleted and created: a reader applies the deletions
+//      first).
 // Objects at rest cost nothing per tick.
 //
 // Units: radians, radians per second; time in nanoseconds of the server's
@@ -64,7 +67,9 @@ struct ObjectInfo {
 
 // Receives one tick's frame, or a snapshot, object by object. The room calls
 // it synchronously from tick() / snapshot(); ids are valid only during the
-// call.
+// call. A frame reports its removed ids first, each once, then its objects;
+// an id in both was deleted and created again (a reader applies the
+// removals first).
 class FrameSink {
  public:
   virtual ~FrameSink() = default;
@@ -146,7 +151,8 @@ class Room {
 
   // What a subscriber whose last frame was tick `since` has missed, as one
   // frame at the last tick: every object whose orientation changed (or that
-  // was created) after `since`, and every object deleted after it. Returns
+  // was created) after `since`, and every object deleted after it (each id
+  // once; one deleted and created again is in both lists). Returns
   // false, reporting nothing, when deletions that old are no longer
   // remembered (limits.removal_log entries are kept): the subscriber then
   // needs a snapshot. Cost: one pass over the room's objects.

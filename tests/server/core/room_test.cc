@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <map>
 #include <random>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -412,6 +413,47 @@ TEST_F(RoomTest, CommandsSentAfterARecreationApply) {
   EXPECT_NEAR(angle_between(identity(), f.objects.at("a")), 3.0 / kHz, 1e-6);
 }
 
+// An id deleted, created again and deleted again: a frame (one tick's, or
+// a coalesced one over several ticks) lists its removal once. Applied
+// removals first, the frames give the room's state in each case.
+TEST_F(RoomTest, AFrameListsARemovedIdOnce) {
+  create("a", 1.0);
+  create("b", 1.0);
+  tick();
+  const Tick since = next - 1;
+  // In one tick: deleted, re-created, deleted, re-created.
+  ASSERT_TRUE(room.delete_object("a").ok());
+  create("a", 1.0, about_y(10));
+  ASSERT_TRUE(room.delete_object("a").ok());
+  create("a", 1.0, about_y(20));
+  // Created and deleted within the tick.
+  create("c", 1.0);
+  ASSERT_TRUE(room.delete_object("c").ok());
+  const Frame one = tick();
+  EXPECT_EQ(one.removed, (std::vector<std::string>{"a", "c"}));
+  ASSERT_EQ(one.objects.count("a"), 1u);
+  EXPECT_LT(angle_between(one.objects.at("a"), about_y(20)), 1e-7);
+  EXPECT_EQ(one.objects.count("c"), 0u);
+  // Over ticks: b deleted, re-created, deleted.
+  ASSERT_TRUE(room.delete_object("b").ok());
+  tick();
+  create("b", 1.0);
+  tick();
+  ASSERT_TRUE(room.delete_object("b").ok());
+  tick();
+  RecordingSink catchup;
+  ASSERT_TRUE(room.changes_since(since, catchup));
+  std::vector<std::string> removed = catchup.last().removed;
+  std::sort(removed.begin(), removed.end());
+  EXPECT_EQ(removed, (std::vector<std::string>{"a", "b", "c"}));
+  // Removals first: a is there (re-created), b and c are not.
+  std::map<std::string, Quat> state{{"a", identity()}, {"b", identity()}};
+  for (const auto& id : catchup.last().removed) state.erase(id);
+  for (const auto& [id, q] : catchup.last().objects) state[id] = q;
+  ASSERT_EQ(state.size(), 1u);
+  EXPECT_LT(angle_between(state.at("a"), about_y(20)), 1e-7);
+}
+
 TEST_F(RoomTest, ChangesSinceRefusesWhenDeletionsAreForgotten) {
   Room r("r", kHz, Nanos(0), RoomLimits{100, 100, 2});
   RecordingSink out;
@@ -478,12 +520,17 @@ TEST_F(RoomTest, IdenticalInputsGiveIdenticalFrames) {
 }
 
 // The room's views of its state agree with the frames it sent, whatever
-// mix of commands, creations and deletions came before: get_object()
-// reports each object's orientation as of its last frame and the tick of
-// that frame, snapshot() is the fold of every frame, and changes_since(k)
-// is the fold of the frames after k. (Turning objects keep their current
+// mix of commands, creations, deletions and re-creations of the same ids
+// came before: get_object() reports each object's orientation as of its
+// last frame and the tick of that frame, snapshot() is the fold of every
+// frame, and changes_since(k) applied to the fold of the frames up to k
+// gives the same state. A fold applies a frame's removed ids first, then
+// its objects (the order the proto prescribes). A frame lists an id at
+// most once in its removals. (Turning objects keep their current
 // orientation in the turn set, at-rest ones in the object: this is what
-// checks that the two never disagree.)
+// checks that the two never disagree.) An object created again with a
+// deleted one's id starts at rest where it was created, whatever was
+// queued for its predecessor.
 TEST_F(RoomTest, StateReadsAgreeWithTheFramesSent) {
   std::mt19937_64 rng(4242);
   std::uniform_int_distribution<int> pick_object(0, 29), pick_action(0, 99);
@@ -492,19 +539,40 @@ TEST_F(RoomTest, StateReadsAgreeWithTheFramesSent) {
     Quat orientation;
     Tick tick;
   };
+  using State = std::map<std::string, Quat>;
   std::map<std::string, Seen> world;  // the fold of every frame
+  std::map<Tick, State> world_at;     // the fold of the frames up to a tick
+  world_at[0] = {};
+  const auto apply_frame = [](State& state, const Frame& g) {
+    for (const auto& id : g.removed) state.erase(id);
+    for (const auto& [id, q] : g.objects) state[id] = q;
+  };
+  const auto has_duplicates = [](std::vector<std::string> ids) {
+    std::sort(ids.begin(), ids.end());
+    return std::adjacent_find(ids.begin(), ids.end()) != ids.end();
+  };
   std::vector<Frame> frames;
-  int created = 0;
+  int created = 0, recreated = 0, recreated_with_commands = 0;
   for (int step = 0; step < 400; ++step) {
-    for (int c = 0; c < 6; ++c) {
+    // Created in this step and sent nothing since: their creation state.
+    std::map<std::string, Quat> fresh;
+    // Ids with commands queued in this step.
+    std::set<std::string> commanded;
+    const auto create_as = [&](const std::string& id, int action) {
+      ASSERT_TRUE(room.create_object({id, about_y(deg(rng)), 0.5 + action * 0.05, "", std::nullopt}).ok());
+      fresh[id] = room.get_object(id)->orientation;
+      ++created;
+    };
+    for (int c = 0; c < 8; ++c) {
       const std::string id = "o" + std::to_string(pick_object(rng));
       const int action = pick_action(rng);
       if (!room.has_object(id)) {
-        if (action < 50) {
-          ASSERT_TRUE(room.create_object({id, about_y(deg(rng)), 0.5 + action * 0.05, "", std::nullopt}).ok());
-          ++created;
-        }
+        if (action < 50) create_as(id, action);
         continue;
+      }
+      if (action < 74) {
+        fresh.erase(id);
+        commanded.insert(id);
       }
       if (action < 40) {
         target(id, about_y(deg(rng)));
@@ -516,12 +584,22 @@ TEST_F(RoomTest, StateReadsAgreeWithTheFramesSent) {
         ASSERT_TRUE(room.enqueue({id, SetSpeed{action < 65 ? 0.0 : 2.5}}).ok());
       } else if (action < 74) {
         ASSERT_TRUE(room.delete_object(id).ok());
+      } else if (action < 84) {
+        // Deleted and created again before the tick.
+        recreated_with_commands += commanded.count(id) > 0 ? 1 : 0;
+        ASSERT_TRUE(room.delete_object(id).ok());
+        create_as(id, action);
+        ++recreated;
       }
     }
-    const Frame& f = tick();
+    const Frame f = tick();
     frames.push_back(f);
+    ASSERT_FALSE(has_duplicates(f.removed)) << step;
     for (const auto& id : f.removed) world.erase(id);
     for (const auto& [id, q] : f.objects) world[id] = Seen{q, f.tick};
+    State& fold = world_at[f.tick];
+    fold = std::prev(world_at.find(f.tick))->second;
+    apply_frame(fold, f);
 
     ASSERT_EQ(world.size(), room.object_count()) << step;
     for (const auto& [id, seen] : world) {
@@ -530,36 +608,50 @@ TEST_F(RoomTest, StateReadsAgreeWithTheFramesSent) {
       ASSERT_EQ(info->orientation, seen.orientation) << id << " at step " << step;
       ASSERT_EQ(info->last_changed_tick, seen.tick) << id << " at step " << step;
     }
+    for (const auto& [id, q] : fresh) {
+      const auto info = room.get_object(id);
+      ASSERT_TRUE(info.ok()) << id;
+      ASSERT_EQ(info->orientation, q) << id << " at step " << step;
+      ASSERT_TRUE(info->at_target) << id << " at step " << step;
+      ASSERT_EQ(f.objects.count(id), 1u) << id << " at step " << step;
+    }
     if (step % 25 == 24) {
       RecordingSink snap;
       room.snapshot(snap);
       std::map<std::string, Quat> all;
       for (const auto& [id, seen] : world) all[id] = seen.orientation;
       ASSERT_EQ(snap.last().objects, all) << step;
-      for (std::size_t back : {1u, 3u, 10u}) {
+      for (std::size_t back : {1u, 3u, 10u, 25u}) {
         const Tick since = f.tick - back;
         RecordingSink catchup;
         ASSERT_TRUE(room.changes_since(since, catchup));
-        std::map<std::string, Quat> changed;
-        std::vector<std::string> removed;
-        for (const Frame& g : frames) {
-          if (g.tick <= since) continue;
-          for (const auto& id : g.removed) {
+        const Frame& g = catchup.last();
+        ASSERT_FALSE(has_duplicates(g.removed)) << step << " since " << since;
+        State caught_up = world_at.at(since);
+        apply_frame(caught_up, g);
+        ASSERT_EQ(caught_up, all) << step << " since " << since;
+        // What it lists: the latest orientation of each object changed
+        // after `since`, and each id deleted after it, once.
+        State changed;
+        std::set<std::string> removed;
+        for (const Frame& h : frames) {
+          if (h.tick <= since) continue;
+          for (const auto& id : h.removed) {
             changed.erase(id);
-            removed.push_back(id);
+            removed.insert(id);
           }
-          for (const auto& [id, q] : g.objects) changed[id] = q;
+          for (const auto& [id, q] : h.objects) changed[id] = q;
         }
         // An id deleted then created again is both removed and present.
-        ASSERT_EQ(catchup.last().objects, changed) << step << " since " << since;
-        std::sort(removed.begin(), removed.end());
-        std::vector<std::string> got = catchup.last().removed;
-        std::sort(got.begin(), got.end());
-        ASSERT_EQ(got, removed) << step << " since " << since;
+        ASSERT_EQ(g.objects, changed) << step << " since " << since;
+        ASSERT_EQ(std::set<std::string>(g.removed.begin(), g.removed.end()), removed)
+            << step << " since " << since;
       }
     }
   }
   EXPECT_GT(created, 30);
+  EXPECT_GT(recreated, 30);
+  EXPECT_GT(recreated_with_commands, 10);
 }
 
 TEST_F(RoomTest, TicksOnTheScheduleWithASimulatedClock) {
