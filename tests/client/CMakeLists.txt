@@ -1,6 +1,8 @@
 # The C++ client library.
 #   rotsync_client_convert_test  conversions to and from rotsync.v1 (no
 #                                server; label "unit")
+#   rotsync_client_room_state_test  RoomState, frames applied removals
+#                                first (no server; label "unit")
 #   rotsync_client_test          every Client method against a real rotsyncd
 #                                started by tests/support (label "service";
 #                                registered only when the tree has rotsyncd)
@@ -13,6 +15,13 @@ target_link_libraries(rotsync_client_convert_test PRIVATE
   rotsync::client rotsync::proto gRPC::grpc++ GTest::gtest_main)
 rotsync_warnings(rotsync_client_convert_test)
 gtest_discover_tests(rotsync_client_convert_test
+  PROPERTIES LABELS "unit" TIMEOUT 60)
+
+add_executable(rotsync_client_room_state_test room_state_test.cc)
+target_link_libraries(rotsync_client_room_state_test PRIVATE
+  rotsync::client GTest::gtest_main)
+rotsync_warnings(rotsync_client_room_state_test)
+gtest_discover_tests(rotsync_client_room_state_test
   PROPERTIES LABELS "unit" TIMEOUT 60)
 
 add_executable(rotsync_client_test client_test.cc)
