@@ -9,12 +9,14 @@ degrees=True, right-handed, +Z forward for look-at).
 from .client import Client
 from .errors import (AlreadyExistsError, InvalidArgumentError, NotFoundError,
                      ResourceExhaustedError, RotsyncError, UnavailableError)
+from .room_state import RoomState
 from .streams import Subscription, SyncStream, TargetPusher
 from .targets import Target
 from .types import EulerState, Frame, ObjectInfo, ObjectState, RoomInfo
 
 __all__ = [
-    "Client", "Target", "Frame", "ObjectState", "EulerState", "ObjectInfo", "RoomInfo",
+    "Client", "Target", "RoomState", "Frame", "ObjectState", "EulerState", "ObjectInfo",
+    "RoomInfo",
     "Subscription", "SyncStream", "TargetPusher", "RotsyncError", "InvalidArgumentError",
     "NotFoundError", "AlreadyExistsError", "ResourceExhaustedError", "UnavailableError",
 ]

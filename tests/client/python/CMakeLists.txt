@@ -11,3 +11,12 @@ set_tests_properties(client_python PROPERTIES
   LABELS "service"
   TIMEOUT 180
   ENVIRONMENT "ROTSYNCD=$<TARGET_FILE:rotsyncd>;ROTSYNC_CLI=$<TARGET_FILE:rotsync>;ROTSYNC_TEST_STUBS=${ROTSYNC_PYTHON_STUBS};ROTSYNC_PYTHON_STUBS=${ROTSYNC_PYTHON_STUBS}")
+
+# RoomState (frames applied removals first), no server: label "unit".
+add_test(NAME client_python_room_state
+  COMMAND ${ROTSYNC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_room_state.py -v
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(client_python_room_state PROPERTIES
+  LABELS "unit"
+  TIMEOUT 60
+  ENVIRONMENT "ROTSYNC_PYTHON_STUBS=${ROTSYNC_PYTHON_STUBS}")
