@@ -6,6 +6,7 @@ const grpc = require('@grpc/grpc-js');
 const { RotsyncClient } = require('./src/client');
 const { Target } = require('./src/target');
 const { RotsyncError } = require('./src/errors');
+const { RoomState } = require('./src/room_state');
 const { FrameStream, SyncStream, TargetPusher } = require('./src/streams');
 const { DEFAULT_PROTO_ROOT } = require('./src/proto');
 
@@ -19,6 +20,7 @@ const FrameKind = Object.freeze({
 module.exports = {
   RotsyncClient,
   Target,
+  RoomState,
   RotsyncError,
   FrameKind,
   // gRPC status codes by name (Status.NOT_FOUND === 5), to compare with err.code.
