@@ -1,8 +1,9 @@
 # build/bin/rotsync: the command-line tool.
 #
 #   rotsync_cli_common  running a CLI11 app (exit statuses, one-line errors),
-#                       parsing numbers and printing math types (text, JSON);
-#                       shared by every group of subcommands.
+#                       parsing numbers and printing math types (text, JSON),
+#                       angle units (units.h); shared by every group of
+#                       subcommands.
 #   rotsync_cli_math    the `rotsync math ...` subcommands (no server needed):
 #                       math_commands.cc adds them, math_common.* holds what
 #                       they share, math_<subcommands>.cc one group each.
@@ -19,7 +20,8 @@ find_package(nlohmann_json 3.11 CONFIG REQUIRED)
 add_library(rotsync_cli_common
   args.cc
   output.cc
-  run.cc)
+  run.cc
+  units.cc)
 target_include_directories(rotsync_cli_common PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>)
 target_compile_features(rotsync_cli_common PUBLIC cxx_std_20)

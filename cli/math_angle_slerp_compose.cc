@@ -38,7 +38,7 @@ namespace {
 
 struct AngleOptions {
   Words values;
-  bool degrees = false;
+  UnitFlags units;
   bool json = false;
 };
 
@@ -48,7 +48,7 @@ void run_angle(const AngleOptions& o, std::ostream& out) {
                                                 "b.x", "b.y", "b.z", "b.w"});
   const Quat a = positional_quat(o.values, 0, "a");
   const Quat b = positional_quat(o.values, 1, "b");
-  const AngleUnit unit = unit_of(o.degrees);
+  const AngleUnit unit = output_unit(o.units);
   const double angle = math::from_radians(math::angle_between(a, b), unit);
   if (o.json) {
     Json doc;
@@ -71,7 +71,7 @@ void add_angle(CLI::App* math, std::ostream& out) {
             "q and -q are the\nsame orientation (angle 0).");
   add_positionals(cmd, "quaternions", o->values, "AX AY AZ AW BX BY BZ BW",
                   "a, then b, each x y z w");
-  add_degrees_flag(cmd, o->degrees, "The angle");
+  add_unit_flags(cmd, o->units, "The angle", false);
   add_json_flag(cmd, o->json);
   cmd->callback([o, &out] { run_angle(*o, out); });
 }

@@ -52,7 +52,7 @@ namespace {
 
 struct BetweenOptions {
   Words from, to;
-  bool degrees = false;
+  UnitFlags units;
   bool json = false;
 };
 
@@ -61,7 +61,7 @@ void run_between(const BetweenOptions& o, std::ostream& out) {
   const Vec3 to = parse_direction(o.to, "--to");
   const Quat q = option_value_or_throw(math::rotation_between(from, to));
   const AxisAngle a = math::to_axis_angle(q);
-  const AngleUnit unit = unit_of(o.degrees);
+  const AngleUnit unit = output_unit(o.units);
   if (o.json) {
     Json doc;
     doc["quaternion"] = json_quat(q);
@@ -85,7 +85,7 @@ void add_between(CLI::App* math, std::ostream& out) {
   add_words(cmd, "--from", o->from, 3, "X Y Z", "Start direction (not zero)",
             true);
   add_words(cmd, "--to", o->to, 3, "X Y Z", "End direction (not zero)", true);
-  add_degrees_flag(cmd, o->degrees, "The axis-angle output");
+  add_unit_flags(cmd, o->units, "The axis-angle output", false);
   add_json_flag(cmd, o->json);
   cmd->callback([o, &out] { run_between(*o, out); });
 }

@@ -23,7 +23,8 @@ constexpr std::string_view kFooter =
     "Conventions:\n"
     "  Quaternions are written x y z w (scalar last). q and -q are the same\n"
     "  orientation; results are printed canonical (w >= 0).\n"
-    "  Angles are radians unless --degrees (input and output).\n"
+    "  An angle given as input needs its unit, --degrees or --radians;\n"
+    "  angles printed are radians unless --degrees.\n"
     "  Euler sequences: upper case intrinsic (YXZ, Unity's and Godot's\n"
     "  order), lower case extrinsic (xyz); intrinsic ABC(a, b, c) equals\n"
     "  extrinsic cba(c, b, a). Frames are right-handed; world = q * local.\n"
@@ -32,16 +33,14 @@ constexpr std::string_view kFooter =
 
 }  // namespace
 
-AngleUnit unit_of(bool degrees) {
-  return degrees ? AngleUnit::kDegrees : AngleUnit::kRadians;
-}
-
 void add_json_flag(CLI::App* cmd, bool& json) {
   cmd->add_flag("--json", json, "Print one JSON document instead of text");
 }
 
-void add_degrees_flag(CLI::App* cmd, bool& degrees, const std::string& what) {
-  cmd->add_flag("--degrees", degrees, what + " in degrees (default radians)");
+void add_unit_flags(CLI::App* cmd, UnitFlags& units, const std::string& what,
+                    bool required) {
+  cli::add_unit_flags(cmd, units, what + " in degrees",
+                      what + " in radians" + (required ? "" : " (the default)"));
 }
 
 CLI::Option* add_words(CLI::App* cmd, const std::string& name, Words& words,

@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli/units.h"
 #include "rotsync/math/quaternion.h"
 #include "rotsync/math/types.h"
 
@@ -15,12 +16,13 @@ namespace rotsync::cli::math_internal {
 
 using Words = std::vector<std::string>;
 
-math::AngleUnit unit_of(bool degrees);
-
 void add_json_flag(CLI::App* cmd, bool& json);
 
-// --degrees, described as "<what> in degrees (default radians)".
-void add_degrees_flag(CLI::App* cmd, bool& degrees, const std::string& what);
+// --degrees and --radians (cli/units.h) for `what`: "<what> in degrees",
+// "<what> in radians", and " (the default)" after the latter unless
+// `required` (the subcommand reads an angle: it needs one of them).
+void add_unit_flags(CLI::App* cmd, UnitFlags& units, const std::string& what,
+                    bool required);
 
 // An option of exactly n words; CLI11 refuses another count (given twice, it
 // has 2n words). The help shows `type_name` as is ("X Y Z W", not CLI11's

@@ -65,7 +65,7 @@ Target parse_target(const std::string& to) {
 struct ConvertOptions {
   Words quat, euler, axis_angle, matrix;
   std::string to;
-  bool degrees = false;
+  UnitFlags units;
   bool json = false;
   CLI::Option* quat_opt = nullptr;
   CLI::Option* euler_opt = nullptr;
@@ -73,13 +73,16 @@ struct ConvertOptions {
   CLI::Option* matrix_opt = nullptr;
 };
 
-Quat convert_input(const ConvertOptions& o, AngleUnit unit) {
+// The input option given; exactly one must be.
+const CLI::Option* convert_input_option(const ConvertOptions& o) {
   std::string given;
   int count = 0;
+  const CLI::Option* input = nullptr;
   for (const CLI::Option* opt :
        {o.quat_opt, o.euler_opt, o.axis_angle_opt, o.matrix_opt}) {
     if (opt->count() == 0) continue;
     given += (count++ == 0 ? "" : " and ") + opt->get_name();
+    input = opt;
   }
   if (count != 1) {
     throw UsageError("",
@@ -87,6 +90,10 @@ Quat convert_input(const ConvertOptions& o, AngleUnit unit) {
                      "--axis-angle or --matrix" +
                          (count == 0 ? std::string() : " (got " + given + ")"));
   }
+  return input;
+}
+
+Quat convert_input(const ConvertOptions& o, AngleUnit unit) {
   if (o.quat_opt->count() > 0) return parse_unit_quat(o.quat, "--quat");
   if (o.euler_opt->count() > 0) {
     require_count(o.euler, "--euler",
@@ -124,8 +131,12 @@ Quat convert_input(const ConvertOptions& o, AngleUnit unit) {
 }
 
 void run_convert(const ConvertOptions& o, std::ostream& out) {
-  const AngleUnit unit = unit_of(o.degrees);
   const Target target = parse_target(o.to);
+  const CLI::Option* input = convert_input_option(o);
+  // Angles read need their unit; angles only printed default to radians.
+  const bool reads_angles = input == o.euler_opt || input == o.axis_angle_opt;
+  const AngleUnit unit =
+      reads_angles ? required_unit(o.units, input->get_name()) : output_unit(o.units);
   const Quat q = convert_input(o, unit);
   Json doc;
   doc["quaternion"] = json_quat(q);
@@ -182,11 +193,12 @@ void add_convert(CLI::App* math, std::ostream& out) {
   CLI::App* cmd = math->add_subcommand(
       "convert", "Convert: quaternion, Euler angles, axis-angle, matrix");
   add_notes(cmd,
-            "Give exactly one input form. Euler angles are in the order of "
-            "SEQ: --euler YXZ 90 45 0\n"
-            "is Ry(90) * Rx(45) * Rz(0). At gimbal lock (middle angle at its "
-            "limit) the\nfirst angle holds the whole turn about the "
-            "coinciding axes, the third is 0.\n"
+            "Give exactly one input form. --euler and --axis-angle need their "
+            "unit,\n--degrees or --radians, which the output angles share. "
+            "Euler angles are in\nthe order of SEQ: --euler YXZ 90 45 0 "
+            "--degrees is Ry(90) * Rx(45) * Rz(0).\nAt gimbal lock (middle "
+            "angle at its limit) the first angle holds the whole\nturn about "
+            "the coinciding axes, the third is 0.\n"
             "Matrices act on column vectors (world = M * local) and are "
             "written row by row;\nmat4 is the same rotation as a 4x4 "
             "homogeneous matrix.");
@@ -206,7 +218,10 @@ void add_convert(CLI::App* math, std::ostream& out) {
                   "matrix or mat4")
       ->required()
       ->option_text("FORM REQUIRED");
-  add_degrees_flag(cmd, o->degrees, "Input and output angles");
+  cli::add_unit_flags(cmd, o->units,
+                      "Input and output angles in degrees",
+                      "Input and output angles in radians (the output's "
+                      "default)");
   add_json_flag(cmd, o->json);
   cmd->callback([o, &out] { run_convert(*o, out); });
 }
@@ -217,7 +232,7 @@ namespace {
 
 struct ExplainOptions {
   Words values;
-  bool degrees = false;
+  UnitFlags units;
   bool json = false;
 };
 
@@ -241,12 +256,12 @@ void run_explain(const ExplainOptions& o, std::ostream& out) {
   (void)value_or_throw(math::check_unit_quat(
       q, "quaternion", std::numeric_limits<double>::infinity()));
 
+  const AngleUnit unit = output_unit(o.units);  // refuses both flags
   const math::Explanation e = math::explain(q);
   if (!o.json) {
     out << e.text << "\n";
     return;
   }
-  const AngleUnit unit = unit_of(o.degrees);
   Json doc;
   doc["input"] = json_quat(q);
   doc["norm"] = json_number(e.norm);
@@ -273,7 +288,7 @@ void add_explain(CLI::App* math, std::ostream& out) {
             "Example: explain 0.7 0 0 0.7");
   add_positionals(cmd, "quaternion", o->values, "X Y Z W",
                   "The quaternion, x y z w");
-  add_degrees_flag(cmd, o->degrees, "JSON angles");
+  add_unit_flags(cmd, o->units, "JSON angles", false);
   add_json_flag(cmd, o->json);
   cmd->callback([o, &out] { run_explain(*o, out); });
 }

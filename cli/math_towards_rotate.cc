@@ -36,7 +36,7 @@ constexpr std::uint64_t kMaxSteps = 1000000;
 struct TowardsOptions {
   Words from, to;
   std::string max_angle, steps;
-  bool degrees = false;
+  UnitFlags units;
   bool json = false;
   CLI::Option* steps_opt = nullptr;
 };
@@ -44,7 +44,7 @@ struct TowardsOptions {
 void run_towards(const TowardsOptions& o, std::ostream& out) {
   const Quat start = parse_unit_quat(o.from, "--from");
   const Quat target = parse_unit_quat(o.to, "--to");
-  const AngleUnit unit = unit_of(o.degrees);
+  const AngleUnit unit = required_unit(o.units, "--max-angle");
   const double max_angle = value_or_throw(math::check_non_negative(
       parse_number(o.max_angle, "--max-angle"), "--max-angle"));
   const double max_rad = math::to_radians(max_angle, unit);
@@ -133,7 +133,8 @@ void add_towards(CLI::App* math, std::ostream& out) {
             "--steps N:\nthe orientation and the angle still to turn. Each "
             "step turns at most --max-angle\n(the true 3D angle) along the "
             "shorter arc; arrival is exact, at step\nceil(angle / "
-            "max-angle). --max-angle 0 never moves.");
+            "max-angle). --max-angle 0 never moves. --max-angle needs its "
+            "unit:\n--degrees or --radians.");
   add_words(cmd, "--from", o->from, 4, "X Y Z W", "Start orientation", true);
   add_words(cmd, "--to", o->to, 4, "X Y Z W", "Target orientation", true);
   cmd->add_option("--max-angle", o->max_angle,
@@ -148,7 +149,7 @@ void add_towards(CLI::App* math, std::ostream& out) {
                  std::to_string(kMaxTrajectoryWithoutSteps) +
                  " steps are refused; N <= " + std::to_string(kMaxSteps) + ")")
           ->option_text("N");
-  add_degrees_flag(cmd, o->degrees, "--max-angle and the remaining angles");
+  add_unit_flags(cmd, o->units, "--max-angle and the remaining angles", true);
   add_json_flag(cmd, o->json);
   cmd->callback([o, &out] { run_towards(*o, out); });
 }

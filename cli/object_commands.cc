@@ -13,6 +13,7 @@
 #include "cli/rpc_output.h"
 #include "cli/rpc_subcommands.h"
 #include "cli/run.h"
+#include "cli/units.h"
 #include "rotsync/client/client.h"
 #include "rotsync/math/validate.h"
 
@@ -23,10 +24,10 @@ using math::AngleUnit;
 namespace {
 
 double speed_value(const std::string& word, std::string_view field,
-                   bool degrees) {
+                   AngleUnit unit) {
   const double v = value_or_throw(
       math::check_non_negative(parse_number(word, field), field));
-  return degrees ? math::to_radians(v, AngleUnit::kDegrees) : v;
+  return math::to_radians(v, unit);
 }
 
 }  // namespace
@@ -35,10 +36,12 @@ void add_create_object(CLI::App& app, const Env& env) {
   struct Options : RoomObject {
     Words quat;
     std::string max_speed;
+    std::string max_speed_rad;
     std::string max_speed_deg;
     std::string owner;
     Words position;
     CLI::Option* speed_opt = nullptr;
+    CLI::Option* speed_rad_opt = nullptr;
     CLI::Option* speed_deg_opt = nullptr;
   };
   auto o = std::make_shared<Options>();
@@ -46,17 +49,22 @@ void add_create_object(CLI::App& app, const Env& env) {
   add_notes(cmd,
             "Defaults: the identity orientation, speed 0 (the object holds "
             "still until\nset-speed), no owner, no position (needed for "
-            "--look-at-point targets).");
+            "--look-at-point targets).\nThe speed's unit is in the option's "
+            "name: --max-speed-rad or --max-speed-deg.");
   add_room_object(cmd, *o);
   add_words(cmd, "--quat", o->quat, 4, "X Y Z W", "Initial orientation");
-  o->speed_opt = cmd->add_option("--max-speed", o->max_speed,
-                                 "Maximum angular speed, radians per second")
-                     ->option_text("RAD_PER_S");
+  o->speed_rad_opt =
+      cmd->add_option("--max-speed-rad", o->max_speed_rad,
+                      "Maximum angular speed, radians per second")
+          ->option_text("RAD_PER_S");
   o->speed_deg_opt =
       cmd->add_option("--max-speed-deg", o->max_speed_deg,
                       "Maximum angular speed, degrees per second")
           ->option_text("DEG_PER_S");
-  o->speed_opt->excludes(o->speed_deg_opt);
+  // Without a unit in its name: refused with a pointer to the two that
+  // have one (not in the help).
+  o->speed_opt = cmd->add_option("--max-speed", o->max_speed)->group("");
+  o->speed_rad_opt->excludes(o->speed_deg_opt);
   cmd->add_option("--owner", o->owner, "A free-form label (a player, a team)")
       ->option_text("S");
   add_words(cmd, "--position", o->position, 3, "X Y Z",
@@ -66,10 +74,15 @@ void add_create_object(CLI::App& app, const Env& env) {
     create.object_id = o->object;
     if (!o->quat.empty()) create.orientation = parse_unit_quat(o->quat, "--quat");
     if (o->speed_opt->count() > 0) {
-      create.max_speed_rad_per_s = speed_value(o->max_speed, "--max-speed", false);
+      throw UsageError("", "--max-speed needs a unit: use --max-speed-rad or "
+                           "--max-speed-deg");
+    }
+    if (o->speed_rad_opt->count() > 0) {
+      create.max_speed_rad_per_s =
+          speed_value(o->max_speed_rad, "--max-speed-rad", AngleUnit::kRadians);
     } else if (o->speed_deg_opt->count() > 0) {
       create.max_speed_rad_per_s =
-          speed_value(o->max_speed_deg, "--max-speed-deg", true);
+          speed_value(o->max_speed_deg, "--max-speed-deg", AngleUnit::kDegrees);
     }
     create.owner = o->owner;
     if (!o->position.empty()) {
@@ -137,21 +150,23 @@ void add_delete_object(CLI::App& app, const Env& env) {
 void add_set_speed(CLI::App& app, const Env& env) {
   struct Options : RoomObject {
     std::string speed;
-    bool degrees = false;
+    UnitFlags units;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd =
       app.add_subcommand("set-speed", "Change an object's maximum angular speed");
-  add_notes(cmd, "From the next tick on. 0 holds the object still.");
+  add_notes(cmd, "From the next tick on. 0 holds the object still. SPEED "
+                 "needs its unit:\n--degrees or --radians (per second).");
   add_room_object(cmd, *o);
   cmd->add_option("speed", o->speed,
-                  "Maximum angular speed, radians per second (a true 3D "
-                  "angle)")
+                  "Maximum angular speed per second (a true 3D angle)")
       ->required()
       ->option_text("SPEED REQUIRED");
-  cmd->add_flag("--degrees", o->degrees, "SPEED in degrees per second");
+  add_unit_flags(cmd, o->units, "SPEED in degrees per second",
+                 "SPEED in radians per second");
   set_body(cmd, env, [o, env] {
-    const double rad = speed_value(o->speed, "speed", o->degrees);
+    const AngleUnit unit = required_unit(o->units, "speed");
+    const double rad = speed_value(o->speed, "speed", unit);
     or_fail(connect(o->common).set_object_speed(o->room, o->object, rad));
     print(env, o->common.json,
           Json{{"room_id", o->room},

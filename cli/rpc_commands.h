@@ -3,18 +3,21 @@
 //
 //   create-room ID [--tick-hz HZ]          get-room ID
 //   list-rooms                             delete-room ID
-//   create-object ROOM ID [--quat X Y Z W] [--max-speed RAD_PER_S |
+//   create-object ROOM ID [--quat X Y Z W] [--max-speed-rad RAD_PER_S |
 //       --max-speed-deg DEG_PER_S] [--owner S] [--position X Y Z]
 //   get ROOM OBJECT      list ROOM         delete ROOM OBJECT
-//   set-speed ROOM OBJECT SPEED [--degrees]
-//   set-target ROOM OBJECT <one form> [--degrees] [--snap] ...
+//   set-speed ROOM OBJECT SPEED (--degrees | --radians)
+//   set-target ROOM OBJECT <one form> [--degrees | --radians] [--snap] ...
 //   watch ROOM [--objects a,b] [--euler SEQ] [--count N] [--duration S]
 //
 // Every one takes --server HOST:PORT (default 127.0.0.1:50051, or any gRPC
 // target) and --json. Output: human text by default; with --json one JSON
 // document on one line (watch: one JSON document per frame, "JSON lines").
-// Quaternions are x y z w, angles radians unless --degrees, speeds radians
-// per second (cli/output.h, rotsync/math/types.h).
+// Quaternions are x y z w. An angle or angular speed read from the command
+// line needs its unit (cli/units.h): --degrees or --radians, required with
+// set-target's Euler and axis-angle forms and set-speed's SPEED, or named
+// in the option (--max-speed-rad, --max-speed-deg). Printed speeds are
+// radians per second (cli/output.h, rotsync/math/types.h).
 //
 // Exit statuses (cli/run.h's, plus one):
 //   0  kExitOk           done (watch: also when stopped by --count,

@@ -16,6 +16,7 @@
 #include "cli/rpc_output.h"
 #include "cli/rpc_subcommands.h"
 #include "cli/run.h"
+#include "cli/units.h"
 #include "rotsync/client/client.h"
 #include "rotsync/math/euler.h"
 #include "rotsync/math/look_at.h"
@@ -35,7 +36,7 @@ struct SetTargetOptions : RoomObject {
   Words look_dir, look_point;
   Words up;
   std::string forward;
-  bool degrees = false;
+  UnitFlags units;
   bool snap = false;
   bool local = false;
   bool world = false;
@@ -45,7 +46,6 @@ struct SetTargetOptions : RoomObject {
   CLI::Option* forward_opt = nullptr;
   CLI::Option* local_opt = nullptr;
   CLI::Option* world_opt = nullptr;
-  CLI::Option* degrees_opt = nullptr;
 };
 
 enum FormIndex {
@@ -130,11 +130,9 @@ client::Target parse_target(const SetTargetOptions& o) {
                      "applies to --look-at-dir and --look-at-point only, not " +
                          form);
   }
-  if (!angles && o.degrees) {
-    throw UsageError("--degrees",
-                     "applies to Euler and axis-angle targets only, not " + form);
-  }
-  const AngleUnit unit = o.degrees ? AngleUnit::kDegrees : AngleUnit::kRadians;
+  if (!angles) refuse_unit_flags(o.units, "Euler and axis-angle targets", form);
+  // Checked before anything is sent: the proto's angles carry a unit too.
+  const AngleUnit unit = angles ? required_unit(o.units, form) : AngleUnit::kRadians;
   const client::RelativeFrame frame =
       o.local ? client::RelativeFrame::kLocal : client::RelativeFrame::kWorld;
   const Vec3 up = o.up.empty() ? Vec3(0, 1, 0) : parse_direction(o.up, "--up");
@@ -179,6 +177,8 @@ void add_set_target(CLI::App& app, const Env& env) {
       "Give exactly one form. The object turns toward the target at its "
       "maximum speed\nfrom the room's next tick on, or is set at once with "
       "--snap.\n"
+      "The forms with angles (--euler, --axis-angle, --relative-euler,\n"
+      "--relative-axis-angle) need their unit: --degrees or --radians.\n"
       "Relative forms rotate the current target: about world axes (--world, "
       "the\ndefault: rotation * target) or the object's own axes (--local: "
       "target * rotation).\n"
@@ -215,8 +215,8 @@ void add_set_target(CLI::App& app, const Env& env) {
                                    "Look-at: the object's forward axis, +z "
                                    "(default) or -z")
                        ->option_text("+z|-z");
-  o->degrees_opt =
-      cmd->add_flag("--degrees", o->degrees, "Angles in degrees (default radians)");
+  add_unit_flags(cmd, o->units, "Angles in degrees (Euler and axis-angle forms)",
+                 "Angles in radians (Euler and axis-angle forms)");
   cmd->add_flag("--snap", o->snap, "Set the orientation at once instead of turning");
   o->local_opt = cmd->add_flag("--local", o->local,
                                "Relative forms: about the object's own axes");

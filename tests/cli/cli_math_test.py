@@ -174,7 +174,7 @@ class ConvertTest(CliTestCase):
         angle = 2.5
         ref = Rotation.from_rotvec(angle * axis / np.linalg.norm(axis))
         doc = self.ok_json("math", "convert", "--axis-angle",
-                           *words(*axis, angle), "--to", "quat")
+                           *words(*axis, angle), "--radians", "--to", "quat")
         self.assertQuat(doc["quaternion"], ref.as_quat(), JSON_TOL)
 
     def test_euler_to_quat_against_scipy_all_24_sequences(self):
@@ -185,7 +185,8 @@ class ConvertTest(CliTestCase):
                 with self.subTest(name):
                     ref = Rotation.from_euler(name, angles).as_quat()
                     doc = self.ok_json("math", "convert", "--euler", name,
-                                       *words(*angles), "--to", "quat")
+                                       *words(*angles), "--radians", "--to",
+                                       "quat")
                     self.assertQuat(doc["quaternion"], ref, JSON_TOL)
 
     def test_tutorial_euler_in_degrees(self):
@@ -332,13 +333,14 @@ class ConvertTest(CliTestCase):
     def test_negative_numbers_without_leading_zero(self):
         # -.5 reads as -0.5 (CLI11 alone would take it for an option).
         a = self.ok_json("math", "convert", "--axis-angle", "1", "-.5", "0",
-                         "-.25", "--to", "quat")
+                         "-.25", "--radians", "--to", "quat")
         ref = Rotation.from_rotvec(-0.25 * np.array([1, -0.5, 0]) /
                                    math.sqrt(1.25)).as_quat()
         self.assertQuat(a["quaternion"], ref, JSON_TOL)
 
     def test_errors(self):
         q = ["0", "0", "0", "1"]
+        rad = ["--radians", "--to", "quat"]
         cases = [
             ("--quat", ["--quat", "1", "2", "3", "4", "--to", "quat"]),
             ("--quat", ["--quat", "0", "0", "0", "--to", "quat"]),
@@ -355,17 +357,15 @@ class ConvertTest(CliTestCase):
             ("--to", ["--quat", *q, "--to", "euler:ABC"]),
             ("--to", ["--quat", *q, "--to", "euler"]),
             ("--to", ["--quat", *q, "--to", "rotvec"]),
-            ("--euler", ["--euler", "XYX", "1", "2", "--to", "quat"]),
-            ("--euler", ["--euler", "XXY", "1", "2", "3", "--to", "quat"]),
-            ("--euler", ["--euler", "XyZ", "1", "2", "3", "--to", "quat"]),
-            ("--euler", ["--euler", "XYZW", "1", "2", "3", "--to", "quat"]),
-            ("--euler", ["--euler", "XYZ", "1", "inf", "3", "--to", "quat"]),
-            ("--euler", ["--euler", "XYZ", "1", "two", "3", "--to", "quat"]),
-            ("--axis-angle", ["--axis-angle", "0", "0", "0", "1", "--to",
-                              "quat"]),
-            ("--axis-angle", ["--axis-angle", "1", "0", "0", "nan", "--to",
-                              "quat"]),
-            ("--axis-angle", ["--axis-angle", "1", "0", "0", "--to", "quat"]),
+            ("--euler", ["--euler", "XYX", "1", "2", *rad]),
+            ("--euler", ["--euler", "XXY", "1", "2", "3", *rad]),
+            ("--euler", ["--euler", "XyZ", "1", "2", "3", *rad]),
+            ("--euler", ["--euler", "XYZW", "1", "2", "3", *rad]),
+            ("--euler", ["--euler", "XYZ", "1", "inf", "3", *rad]),
+            ("--euler", ["--euler", "XYZ", "1", "two", "3", *rad]),
+            ("--axis-angle", ["--axis-angle", "0", "0", "0", "1", *rad]),
+            ("--axis-angle", ["--axis-angle", "1", "0", "0", "nan", *rad]),
+            ("--axis-angle", ["--axis-angle", "1", "0", "0", *rad]),
             ("--matrix", ["--matrix", "1", "0", "0", "0", "1", "0", "0", "0",
                           "-1", "--to", "quat"]),
             ("--matrix", ["--matrix", "1", "0", "0", "0", "2", "0", "0", "0",
@@ -392,7 +392,7 @@ class ConvertTest(CliTestCase):
                          "zero", "1", "--to", "quat")
         self.assertIn("'zero'", err)
         err = self.fails("--euler", "math", "convert", "--euler", "XXY", "1",
-                         "2", "3", "--to", "quat")
+                         "2", "3", "--radians", "--to", "quat")
         self.assertIn("XXY", err)
         err = self.fails("--matrix", "math", "convert", "--matrix", "1", "0",
                          "0", "0", "1", "0", "0", "0", "-1", "--to", "quat")
@@ -722,7 +722,7 @@ class TowardsTest(CliTestCase):
         max_angle = 0.07
         doc = self.ok_json("math", "towards", "--from", *words(*ra.as_quat()),
                            "--to", *words(*rb.as_quat()), "--max-angle",
-                           repr(max_angle))
+                           repr(max_angle), "--radians")
         total = (ra.inv() * rb).magnitude()
         traj = doc["trajectory"]
         self.assertEqual(len(traj) - 1, math.ceil(total / max_angle))
@@ -745,9 +745,11 @@ class TowardsTest(CliTestCase):
     def test_minus_target_is_the_same(self):
         ra, rb = random_rotations(2, seed=62)
         a = self.ok("math", "towards", "--from", *words(*ra.as_quat()), "--to",
-                    *words(*rb.as_quat()), "--max-angle", "0.3", "--json")
+                    *words(*rb.as_quat()), "--max-angle", "0.3", "--radians",
+                    "--json")
         b = self.ok("math", "towards", "--from", *words(*ra.as_quat()), "--to",
-                    *words(*-rb.as_quat()), "--max-angle", "0.3", "--json")
+                    *words(*-rb.as_quat()), "--max-angle", "0.3", "--radians",
+                    "--json")
         self.assertEqual(a, b)
 
     def test_steps_limit(self):
@@ -766,7 +768,7 @@ class TowardsTest(CliTestCase):
         # More steps than needed: stops at arrival.
         doc = self.ok_json("math", "towards", "--from", *words(*IDENTITY),
                            "--to", *words(*QX90), "--max-angle", "1",
-                           "--steps", "50")
+                           "--radians", "--steps", "50")
         self.assertTrue(doc["arrived"])
         self.assertEqual(len(doc["trajectory"]), 3)  # 0, 1 rad, arrived
 
@@ -788,13 +790,13 @@ class TowardsTest(CliTestCase):
 
     def test_already_there(self):
         doc = self.ok_json("math", "towards", "--from", *words(*QX90), "--to",
-                           *words(*-QX90), "--max-angle", "0")
+                           *words(*-QX90), "--max-angle", "0", "--radians")
         self.assertTrue(doc["arrived"])
         self.assertEqual(len(doc["trajectory"]), 1)
 
     def test_errors(self):
         base = ["math", "towards", "--from", *words(*IDENTITY), "--to",
-                *words(*QX90)]
+                *words(*QX90), "--radians"]
         self.fails("--max-angle", *base, "--max-angle", "-1")
         self.fails("--max-angle", *base, "--max-angle", "-.5")
         self.fails("--max-angle", *base, "--max-angle", "nan")
@@ -808,6 +810,97 @@ class TowardsTest(CliTestCase):
                    "--to", *words(*QX90), "--max-angle", "1")
         self.fails("--to", "math", "towards", "--from", *words(*IDENTITY),
                    "--to", "0", "0", "0", "--max-angle", "1")
+
+
+class UnitsTest(CliTestCase):
+    """An angle read from the command line needs its unit (--degrees or
+    --radians, not both); angles only printed are radians by default."""
+
+    def refused(self, command, *args, message):
+        rc, out, err = run("math", command, *args)
+        self.assertEqual(rc, 2, f"{args}: rc {rc}, stdout {out!r}")
+        self.assertEqual(out, "", args)
+        self.assertEqual(err, f"rotsync math {command}: {message}\n")
+
+    def test_angles_read_without_a_unit_are_refused(self):
+        need = "needs a unit: add --degrees or --radians"
+        for value in ("90", "0", "1.5"):
+            with self.subTest(value):
+                self.refused("convert", "--euler", "YXZ", value, "0", "0",
+                             "--to", "quat", message=f"--euler {need}")
+                self.refused("convert", "--axis-angle", "1", "0", "0", value,
+                             "--to", "quat", message=f"--axis-angle {need}")
+                self.refused("convert", "--axis-angle", "1", "0", "0", value,
+                             "--to", "axis-angle",
+                             message=f"--axis-angle {need}")
+                self.refused("towards", "--from", *words(*IDENTITY), "--to",
+                             *words(*QX90), "--max-angle", value,
+                             message=f"--max-angle {need}")
+
+    def test_both_units_are_refused(self):
+        both = "give --degrees or --radians, not both"
+        q = words(*QX90)
+        self.refused("convert", "--euler", "YXZ", "90", "0", "0", "--degrees",
+                     "--radians", "--to", "quat", message=both)
+        self.refused("convert", "--quat", *q, "--to", "axis-angle",
+                     "--degrees", "--radians", message=both)
+        self.refused("towards", "--from", *words(*IDENTITY), "--to", *q,
+                     "--max-angle", "1", "--radians", "--degrees",
+                     message=both)
+        self.refused("angle", *words(*IDENTITY), *q, "--degrees", "--radians",
+                     message=both)
+        self.refused("between", "--from", "1", "0", "0", "--to", "0", "1",
+                     "0", "--degrees", "--radians", message=both)
+        self.refused("explain", *q, "--degrees", "--radians", message=both)
+        self.refused("explain", *q, "--degrees", "--radians", "--json",
+                     message=both)
+
+    def test_each_unit_reads_as_said(self):
+        for unit, flag in (("degrees", "--degrees"), ("radians", "--radians")):
+            with self.subTest(unit):
+                deg = unit == "degrees"
+                ref = Rotation.from_euler("YXZ", [90, 0, 0], degrees=deg)
+                doc = self.ok_json("math", "convert", "--euler", "YXZ", "90",
+                                   "0", "0", flag, "--to", "quat")
+                self.assertQuat(doc["quaternion"], ref.as_quat(), JSON_TOL)
+                ref = Rotation.from_rotvec(
+                    [math.radians(90) if deg else 90.0, 0, 0])
+                doc = self.ok_json("math", "convert", "--axis-angle", "1",
+                                   "0", "0", "90", flag, "--to", "quat")
+                self.assertQuat(doc["quaternion"], ref.as_quat(), JSON_TOL)
+                doc = self.ok_json("math", "towards", "--from",
+                                   *words(*IDENTITY), "--to", *words(*QX90),
+                                   "--max-angle", "45" if deg else "0.8",
+                                   flag)
+                self.assertEqual(doc["unit"], unit)
+                self.assertEqual(doc["steps_to_arrive"], 2)
+
+    def test_printed_angles_default_to_radians(self):
+        q = words(*QX90)
+        for command, args in (
+                ("convert", ["--quat", *q, "--to", "euler:YXZ"]),
+                ("convert", ["--quat", *q, "--to", "axis-angle"]),
+                ("convert", ["--matrix", "1", "0", "0", "0", "0", "-1", "0",
+                             "1", "0", "--to", "axis-angle"]),
+                ("angle", [*words(*IDENTITY), *q]),
+                ("between", ["--from", "0", "1", "0", "--to", "0", "0", "1"]),
+                ("explain", [*q])):
+            with self.subTest(command=command, args=args):
+                default = self.ok_json("math", command, *args)
+                self.assertEqual(default,
+                                 self.ok_json("math", command, *args,
+                                              "--radians"))
+                self.assertNotEqual(default,
+                                    self.ok_json("math", command, *args,
+                                                 "--degrees"))
+
+    def test_help_says_so(self):
+        for command in ("convert", "towards", "angle", "between", "explain"):
+            with self.subTest(command):
+                out = self.ok("math", command, "--help")
+                self.assertIn("--radians", out)
+                self.assertIn("--degrees", out)
+                self.assertIn("needs its unit", out)
 
 
 class RotateTest(CliTestCase):

@@ -255,7 +255,7 @@ class CliRpcTest(unittest.TestCase):
     def test_object_lifecycle(self):
         self.make_room()
         obj = self.make_object("ship", "--quat", "0", repr(S), "0", repr(S),
-                               "--max-speed", "2.5", "--owner", "alice",
+                               "--max-speed-rad", "2.5", "--owner", "alice",
                                "--position", "1", "2", "3")
         self.assertEqual(set(obj), OBJECT_KEYS)
         self.assertEqual(obj["object_id"], "ship")
@@ -304,10 +304,17 @@ class CliRpcTest(unittest.TestCase):
                          "0", "2", field="--quat")
         self.usage_error("create-object", self.room, "b", "--quat", "1", "0",
                          field="--quat")
-        self.usage_error("create-object", self.room, "b", "--max-speed", "-1",
-                         field="--max-speed")
-        self.usage_error("create-object", self.room, "b", "--max-speed", "1",
-                         "--max-speed-deg", "1", field="--max-speed")
+        self.usage_error("create-object", self.room, "b", "--max-speed-rad",
+                         "-1", field="--max-speed-rad")
+        self.usage_error("create-object", self.room, "b", "--max-speed-deg",
+                         "-1", field="--max-speed-deg")
+        self.usage_error("create-object", self.room, "b", "--max-speed-rad",
+                         "1", "--max-speed-deg", "1", field="--max-speed-rad")
+        # A speed's unit is in the option's name: bare --max-speed is refused.
+        err = self.usage_error("create-object", self.room, "b", "--max-speed",
+                               "3", field="--max-speed")
+        self.assertEqual(err, "rotsync create-object: --max-speed needs a "
+                              "unit: use --max-speed-rad or --max-speed-deg\n")
         self.usage_error("create-object", self.room, "b", "--position", "1",
                          "x", "3", field="--position")
         self.assertEqual(len(self.ok_json("list", self.room)["objects"]), 1)
@@ -315,7 +322,8 @@ class CliRpcTest(unittest.TestCase):
     def test_set_speed(self):
         self.make_room()
         self.make_object("a")
-        self.assertEqual(self.ok_json("set-speed", self.room, "a", "1.5"),
+        self.assertEqual(self.ok_json("set-speed", self.room, "a", "1.5",
+                                      "--radians"),
                          {"room_id": self.room, "object_id": "a",
                           "max_speed_rad_per_s": 1.5})
         out = self.ok("set-speed", self.room, "a", "90", "--degrees")
@@ -323,9 +331,27 @@ class CliRpcTest(unittest.TestCase):
         got = self.ok_json("get", self.room, "a")
         self.assertAlmostEqual(got["max_speed_rad_per_s"], math.pi / 2,
                                delta=1e-7)
-        self.usage_error("set-speed", self.room, "a", "-1", field="speed")
-        self.usage_error("set-speed", self.room, "a", "quick", field="speed")
-        self.server_error("set-speed", self.room, "zz", "1", code="NOT_FOUND")
+        self.usage_error("set-speed", self.room, "a", "-1", "--radians",
+                         field="speed")
+        self.usage_error("set-speed", self.room, "a", "quick", "--degrees",
+                         field="speed")
+        self.server_error("set-speed", self.room, "zz", "1", "--radians",
+                          code="NOT_FOUND")
+
+    def test_set_speed_needs_a_unit(self):
+        self.make_room()
+        self.make_object("a", "--max-speed-rad", "0.5")
+        err = self.usage_error("set-speed", self.room, "a", "90",
+                               field="speed")
+        self.assertEqual(err, "rotsync set-speed: speed needs a unit: add "
+                              "--degrees or --radians\n")
+        err = self.usage_error("set-speed", self.room, "a", "90", "--degrees",
+                               "--radians", field="--degrees or --radians")
+        self.assertIn("not both", err)
+        # Nothing was sent: the speed stays (applied at a tick, so wait one).
+        self.wait_ticks(2)
+        self.assertEqual(self.ok_json("get", self.room, "a")[
+            "max_speed_rad_per_s"], 0.5)
 
     # --- targets --------------------------------------------------------------
 
@@ -335,12 +361,19 @@ class CliRpcTest(unittest.TestCase):
         cases = [
             (["--quat", "0", repr(S), "0", repr(S)], Y90),
             (["--euler", "YXZ", "90", "0", "0", "--degrees"], Y90),
-            (["--euler", "xyz", "0", repr(math.pi / 2), "0"], Y90),
+            (["--euler", "xyz", "0", repr(math.pi / 2), "0", "--radians"],
+             Y90),
+            (["--axis-angle", "0", "1", "0", repr(math.pi / 2), "--radians"],
+             Y90),
             (["--axis-angle", "0", "3", "0", "90", "--degrees"], Y90),
             (["--relative-quat", "0", repr(S), "0", repr(S), "--local"], Y90),
             (["--relative-euler", "YXZ", "90", "0", "0", "--degrees"], Y90),
             (["--relative-axis-angle", "0", "1", "0", repr(math.pi / 2),
-              "--world"], Y90),
+              "--world", "--radians"], Y90),
+            (["--relative-euler", "YXZ", repr(math.pi / 2), "0", "0",
+              "--radians"], Y90),
+            (["--relative-axis-angle", "0", "1", "0", "90", "--degrees"],
+             Y90),
             (["--look-at-dir", "1", "0", "0"], Y90),
             (["--look-at-dir", "1", "0", "0", "--forward", "-z"],
              (0.0, -S, 0.0, S)),
@@ -387,11 +420,11 @@ class CliRpcTest(unittest.TestCase):
         self.usage_error("set-target", room, "a", "--quat", "0", "0", "0", "2",
                          field="--quat")
         self.usage_error("set-target", room, "a", "--euler", "XXY", "1", "2",
-                         "3", field="--euler")
+                         "3", "--radians", field="--euler")
         self.usage_error("set-target", room, "a", "--euler", "YXZ", "1", "2",
-                         field="--euler")
+                         "--radians", field="--euler")
         self.usage_error("set-target", room, "a", "--axis-angle", "0", "0",
-                         "0", "1", field="--axis-angle")
+                         "0", "1", "--degrees", field="--axis-angle")
         self.usage_error("set-target", room, "a", "--look-at-dir", "0", "0",
                          "0", field="--look-at-dir")
         self.usage_error("set-target", room, "a", "--look-at-dir", "1", "0",
@@ -404,6 +437,10 @@ class CliRpcTest(unittest.TestCase):
                          "--local", field="--local")
         self.usage_error("set-target", room, "a", "--quat", "0", "0", "0", "1",
                          "--degrees", field="--degrees")
+        self.usage_error("set-target", room, "a", "--quat", "0", "0", "0", "1",
+                         "--radians", field="--radians")
+        self.usage_error("set-target", room, "a", "--look-at-dir", "1", "0",
+                         "0", "--radians", field="--radians")
         self.usage_error("set-target", room, "a", "--relative-quat", "0", "0",
                          "0", "1", "--local", "--world", field="--local")
         # The server's refusals.
@@ -417,11 +454,51 @@ class CliRpcTest(unittest.TestCase):
         self.server_error("set-target", "no-such-room", "a", "--quat", "0",
                           "0", "0", "1", code="NOT_FOUND")
 
+    def test_set_target_angles_need_a_unit(self):
+        """Each form with an angle, without --degrees or --radians: exit 2,
+        one line naming the option, and nothing sent."""
+        self.make_room()
+        self.make_object("a", "--max-speed-rad", "1")
+        forms = [
+            ["--euler", "YXZ", "90", "0", "0"],
+            ["--axis-angle", "0", "1", "0", "90"],
+            ["--relative-euler", "YXZ", "90", "0", "0"],
+            ["--relative-axis-angle", "0", "1", "0", "90"],
+        ]
+        for form in forms:
+            with self.subTest(form=form[0]):
+                for extra in ([], ["--snap"], ["--local"]):
+                    if extra == ["--local"] and "relative" not in form[0]:
+                        continue
+                    err = self.usage_error("set-target", self.room, "a",
+                                           *form, *extra, field=form[0])
+                    self.assertEqual(err, f"rotsync set-target: {form[0]} "
+                                          "needs a unit: add --degrees or "
+                                          "--radians\n")
+                err = self.usage_error("set-target", self.room, "a", *form,
+                                       "--degrees", "--radians",
+                                       field="--degrees or --radians")
+                self.assertIn("not both", err)
+        # The refusals are local: the object never got a target.
+        self.wait_ticks(2)
+        got = self.ok_json("get", self.room, "a")
+        self.assert_quat(quat_of(got["target"]), IDENTITY)
+        self.assertTrue(got["at_target"])
+        self.assert_quat(quat_of(got["orientation"]), IDENTITY)
+
+    def wait_ticks(self, n):
+        """Waits (bounded) until the room has run n more ticks."""
+        start = self.ok_json("get-room", self.room)["last_tick"]
+        deadline = time.monotonic() + 5
+        while self.ok_json("get-room", self.room)["last_tick"] < start + n:
+            self.assertLess(time.monotonic(), deadline, "the room's ticks")
+            time.sleep(0.01)
+
     # --- watch ----------------------------------------------------------------
 
     def test_watch_json_lines(self):
         self.make_room("50")
-        self.make_object("a", "--max-speed", "3")
+        self.make_object("a", "--max-speed-rad", "3")
         self.make_object("b")
         # 90 degrees at 3 rad/s is about 26 ticks at 50 Hz; 40 frames see
         # the turn start whatever empty frames come first.

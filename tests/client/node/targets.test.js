@@ -60,7 +60,7 @@ async function followTurn(roomId, objectId, target, expectTarget) {
 
     const resolved = await c.setTarget(roomId, objectId, target);
     const turn = await cli(['math', 'towards', '--from', ...quatArgs(start),
-      '--to', ...quatArgs(goal), '--max-angle', step]);
+      '--to', ...quatArgs(goal), '--max-angle', step, '--radians']);
     assert.ok(turn.arrived && turn.steps_to_arrive >= 5,
       `a turn of ${turn.angle} rad at ${step} rad a tick is too short to test`);
 
@@ -129,7 +129,7 @@ describe('target forms converge along the C++ library trajectory', () => {
       ['zxy', [-0.9, 0.4, 1.1], false]]) {
       const objectId = await newObject(roomId, { orientation: START });
       const expected = await libraryQuat(['convert', '--euler', sequence, ...angles,
-        ...(degrees ? ['--degrees'] : []), '--to', 'quat']);
+        degrees ? '--degrees' : '--radians', '--to', 'quat']);
       const { resolved } = await followTurn(roomId, objectId,
         Target.euler(sequence, ...angles, { degrees }), async () => expected);
       assertSameRotation(resolved, expected, MATCH, `${sequence} resolved`);
@@ -149,7 +149,8 @@ describe('target forms converge along the C++ library trajectory', () => {
   it('relative in the world frame: rotation * current target', async () => {
     const roomId = await newRoom();
     const objectId = await newObject(roomId, { orientation: START });
-    const rotation = await libraryQuat(['convert', '--axis-angle', 0, 0, 1, 1.2, '--to', 'quat']);
+    const rotation = await libraryQuat(['convert', '--axis-angle', 0, 0, 1, 1.2, '--radians',
+      '--to', 'quat']);
     const { resolved } = await followTurn(roomId, objectId,
       Target.relative(Target.axisAngle([0, 0, 1], 1.2), 'world'),
       // compose A B is B * A: the current target first, then the rotation.
@@ -201,7 +202,7 @@ describe('target forms converge along the C++ library trajectory', () => {
     try {
       await nextFrame(stream);
       const expected = await libraryQuat(['convert', '--axis-angle', 0.2, 1, 0.4, 2.5,
-        '--to', 'quat']);
+        '--radians', '--to', 'quat']);
       await c.setTarget(roomId, objectId, Target.axisAngle([0.2, 1, 0.4], 2.5, { snap: true }));
       const { frame, state } = await nextFrameWith(stream, objectId, { maxFrames: 30 });
       // 2.5 rad at 0.1 rad/s would take 25 s: only a snap gets there at once.

@@ -49,7 +49,8 @@ def quat(d):
 
 
 def reference_trajectory(start, target):
-    r = cli("towards", "--from", *start, "--to", *target, "--max-angle", repr(STEP))
+    r = cli("towards", "--from", *start, "--to", *target, "--max-angle", repr(STEP),
+            "--radians")
     assert r["arrived"], r
     return [quat(s["quaternion"]) for s in r["trajectory"]]
 
@@ -137,7 +138,8 @@ class PythonClientTest(unittest.TestCase):
         self.turn(Target.euler("YXZ", 80, -20, 10, degrees=True), expected)
 
     def test_axis_angle(self):
-        expected = quat(cli("convert", "--axis-angle", 1, 2, 0.5, 1.2, "--to", "quat")["quaternion"])
+        expected = quat(cli("convert", "--axis-angle", 1, 2, 0.5, 1.2, "--radians", "--to",
+                            "quat")["quaternion"])
         self.turn(Target.axis_angle((1, 2, 0.5), 1.2), expected)
 
     def test_look_at_direction(self):
@@ -199,7 +201,8 @@ class PythonClientTest(unittest.TestCase):
     def test_sync_pushes_targets_and_streams_frames_on_one_stream(self):
         room = self.new_room()
         self.client.create_object(room, "o", max_speed=SPEED)
-        expected = quat(cli("convert", "--axis-angle", 0, 1, 0, 1.0, "--to", "quat")["quaternion"])
+        expected = quat(cli("convert", "--axis-angle", 0, 1, 0, 1.0, "--radians", "--to",
+                            "quat")["quaternion"])
         with self.client.sync(room, ["o"]) as stream:
             self.assertEqual(stream.next_frame(timeout=10).kind, "SNAPSHOT")
             stream.send({"o": Target.axis_angle((0, 1, 0), 1.0)})
