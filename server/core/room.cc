@@ -82,7 +82,10 @@ absl::Status Room::delete_object(std::string_view id) {
     return absl::NotFoundError("object '" + std::string(id) +
                                "' not found in room '" + id_ + "'");
   }
-  removed_.emplace_back(id);
+  // Deleted again after a re-creation in the same tick: one removal.
+  if (deleted_.insert_or_assign(std::string(id), pending_.size()).second) {
+    removed_.emplace_back(id);
+  }
   remove_slot(*slot);
   return absl::OkStatus();
 }
@@ -221,11 +224,17 @@ absl::Status Room::enqueue_all(std::vector<Command> commands) {
   return absl::OkStatus();
 }
 
-void Room::apply(const Command& command) {
+void Room::apply(const Command& command, std::size_t index) {
   // Commands were checked against the objects when queued; an object
-  // deleted since has nothing left to apply to.
+  // deleted since has nothing left to apply to, and one created again with
+  // its id is another object: the commands queued before the deletion are
+  // not for it. Only ids deleted since the last tick need the check.
   const auto slot = find(command.object_id);
   if (!slot) return;
+  if (!deleted_.empty()) {
+    const auto it = deleted_.find(command.object_id);
+    if (it != deleted_.end() && index < it->second) return;
+  }
   Object& o = objects_[*slot];
   std::visit(Visitor{
                  [&](const AbsoluteTarget& t) { o.target = to_float(t.orientation); },
@@ -235,16 +244,14 @@ void Room::apply(const Command& command) {
                                            ? math::compose(current, t.rotation)
                                            : math::compose(t.rotation, current));
                    if (t.snap) {
-                     end_turn(*slot, last_tick_);
+                     begin_snap(*slot);
                      o.orientation = o.target;
-                     snaps_.push_back(*slot);
                    }
                  },
                  [&](const Snap& s) {
-                   end_turn(*slot, last_tick_);
+                   begin_snap(*slot);
                    o.target = to_float(s.orientation);
                    o.orientation = o.target;
-                   snaps_.push_back(*slot);
                  },
                  [&](const SetSpeed& s) {
                    o.max_speed = static_cast<float>(s.max_speed_rad_per_s);
@@ -252,6 +259,11 @@ void Room::apply(const Command& command) {
              },
              command.kind);
   dirty_.push_back(*slot);  // deduplicated by the tick
+}
+
+void Room::begin_snap(std::uint32_t slot) {
+  snaps_.push_back(SnapRecord{slot, orientation_of(slot), last_changed_of(slot)});
+  end_turn(slot, last_tick_);
 }
 
 void Room::start_or_stop_turn(std::uint32_t slot) {
@@ -278,23 +290,34 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
                          FrameSink& sink) {
   // 1. Commands, in arrival order.
   applying_.swap(pending_);
-  for (const Command& c : applying_) apply(c);
+  for (std::size_t i = 0; i < applying_.size(); ++i) apply(applying_[i], i);
+  deleted_.clear();
   // Each touched object once, in slot order (deterministic either way).
   std::sort(dirty_.begin(), dirty_.end());
   dirty_.erase(std::unique(dirty_.begin(), dirty_.end()), dirty_.end());
-  std::sort(snaps_.begin(), snaps_.end());
+  // Stable: an object's first snap of the tick comes first, with the state
+  // the previous frames left it in.
+  const auto by_slot = [](const SnapRecord& a, const SnapRecord& b) { return a.slot < b.slot; };
+  std::stable_sort(snaps_.begin(), snaps_.end(), by_slot);
   std::vector<std::uint32_t> snapped;
   for (const std::uint32_t slot : dirty_) {
     Object& o = objects_[slot];
-    if (std::binary_search(snaps_.begin(), snaps_.end(), slot)) {
-      // The snap ended any turn (apply()); a target that came after it in
-      // this tick starts a new one from the snapped orientation (then the
-      // moving objects' loop announces it).
-      o.last_changed = tick;
-      start_or_stop_turn(slot);
-      if (o.turn < 0) snapped.push_back(slot);
+    // A snap ended any turn (apply()); a target that came after it in this
+    // tick starts a new one from the snapped orientation, and the moving
+    // objects' loop announces it.
+    start_or_stop_turn(slot);
+    if (o.turn >= 0) continue;
+    const auto snap = std::lower_bound(snaps_.begin(), snaps_.end(),
+                                       SnapRecord{slot, {}, 0}, by_slot);
+    if (snap == snaps_.end() || snap->slot != slot) continue;
+    if (same_orientation(o.orientation, snap->orientation)) {
+      // Snapped to where it was (q or -q): no change, so no frame entry,
+      // and the bits and tick the frames last carried stay.
+      o.orientation = snap->orientation;
+      o.last_changed = snap->last_changed;
     } else {
-      start_or_stop_turn(slot);
+      o.last_changed = tick;
+      snapped.push_back(slot);
     }
   }
   dirty_.clear();
@@ -365,8 +388,11 @@ std::optional<TickStats> Room::tick_if_due(Nanos now, FrameSink& sink) {
 bool Room::changes_since(Tick since, FrameSink& sink) const {
   if (since < removal_log_horizon_) return false;
   sink.begin(last_tick_, schedule_.deadline(last_tick_));
+  // An id deleted, re-created and deleted again is in the log more than
+  // once: a frame lists it once.
+  absl::flat_hash_set<std::string_view> removed;
   for (const Removal& r : removal_log_) {
-    if (r.tick > since) sink.removed(r.id);
+    if (r.tick > since && removed.insert(r.id).second) sink.removed(r.id);
   }
   for (std::uint32_t slot = 0; slot < objects_.size(); ++slot) {
     if (last_changed_of(slot) > since) sink.object(ids_[slot], orientation_of(slot));

@@ -4,12 +4,16 @@
 // tick, the room
 //   1. applies the commands received since the previous tick, in arrival
 //      order (for an object's target the last one wins; relative rotations
-//      compose in order; a snap sets the orientation at once),
+//      compose in order; a snap sets the orientation at once; one to
+//      where the object already is, q or -q, changes nothing),
 //   2. advances every moving object toward its target by at most
 //      max_speed * period of true 3D angle (rotsync::math::TurnSet, closed
 //      form from the start of each turn, so nothing drifts),
 //   3. reports to a FrameSink the objects whose orientation changed in this
-//      tick, and the objects created and deleted since the previous tick.
+//      tick, and the objects created and deleted since the previous tick
+//      (an id at most once among the deletions; an id deleted and created
+//      again is both deleted and created: a reader applies the deletions
+//      first).
 // Objects at rest cost nothing per tick.
 //
 // Units: radians, radians per second; time in nanoseconds of the server's
@@ -63,7 +67,9 @@ struct ObjectInfo {
 
 // Receives one tick's frame, or a snapshot, object by object. The room calls
 // it synchronously from tick() / snapshot(); ids are valid only during the
-// call.
+// call. A frame reports its removed ids first, each once, then its objects;
+// an id in both was deleted and created again (a reader applies the
+// removals first).
 class FrameSink {
  public:
   virtual ~FrameSink() = default;
@@ -109,7 +115,9 @@ class Room {
   // INVALID_ARGUMENT for a bad spec, ALREADY_EXISTS, RESOURCE_EXHAUSTED at
   // limits.max_objects. The object appears in the next tick's frame.
   absl::Status create_object(const ObjectSpec& spec);
-  // NOT_FOUND. The deletion appears in the next tick's frame.
+  // NOT_FOUND. The deletion appears in the next tick's frame. Commands
+  // queued for the object are dropped with it: an object created again
+  // with the same id before the next tick starts from its creation state.
   absl::Status delete_object(std::string_view id);
   absl::StatusOr<ObjectInfo> get_object(std::string_view id) const;
   // Ordered by id, from the first id greater than `after` (pagination),
@@ -143,7 +151,8 @@ class Room {
 
   // What a subscriber whose last frame was tick `since` has missed, as one
   // frame at the last tick: every object whose orientation changed (or that
-  // was created) after `since`, and every object deleted after it. Returns
+  // was created) after `since`, and every object deleted after it (each id
+  // once; one deleted and created again is in both lists). Returns
   // false, reporting nothing, when deletions that old are no longer
   // remembered (limits.removal_log entries are kept): the subscriber then
   // needs a snapshot. Cost: one pass over the room's objects.
@@ -164,6 +173,7 @@ class Room {
     float max_speed = 0;
     std::int32_t turn = -1;  // index in turns_, -1 at rest
   };
+  static_assert(sizeof(Object) == 48, "a tick walks a million of them: keep 48 bytes");
   struct Extra {
     std::string owner;
     std::optional<math::Vec3> position;
@@ -187,11 +197,14 @@ class Room {
     bool operator()(std::string_view id, std::uint32_t a) const { return (*ids)[a] == id; }
   };
 
-  void apply(const Command& command);
+  // `index`: the command's position in the tick's list.
+  void apply(const Command& command, std::size_t index);
   void start_or_stop_turn(std::uint32_t slot);
   // Ends the object's turn, if any, keeping the orientation it reached;
   // `moved_at` is the tick of that orientation's frame.
   void end_turn(std::uint32_t slot, Tick moved_at);
+  // Records the object's state, then ends its turn (a snap follows).
+  void begin_snap(std::uint32_t slot);
   void remove_slot(std::uint32_t slot);
   glm::quat orientation_of(std::uint32_t slot) const noexcept;
   Tick last_changed_of(std::uint32_t slot) const noexcept;
@@ -213,9 +226,22 @@ class Room {
   std::vector<Command> pending_;
   std::vector<Command> applying_;  // the tick's commands (keeps its capacity)
   std::vector<std::uint32_t> dirty_;     // slots touched by this tick's commands
-  std::vector<std::uint32_t> snaps_;     // slots whose orientation they set
+  // A snap by this tick's commands, with the object's state before it: a
+  // snap that leaves the object where it was is no change.
+  struct SnapRecord {
+    std::uint32_t slot;
+    glm::quat orientation;  // as the last frame carried it
+    Tick last_changed;
+  };
+  std::vector<SnapRecord> snaps_;        // in command order
   std::vector<std::string> created_;     // ids created since the last tick
   std::vector<std::string> removed_;     // ids deleted since the last tick
+  // The same ids, each with the number of commands queued before its
+  // latest deletion: those were sent to the deleted object, and an object
+  // created again with its id before the tick must not receive them.
+  // (A per-object incarnation number would cost 8 bytes per object: it
+  // does not fit in Object's padding.)
+  absl::flat_hash_map<std::string, std::size_t> deleted_;
   struct Removal {
     Tick tick;  // the first tick whose frame carried it
     std::string id;

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <map>
 #include <random>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rotsync/math/quaternion.h"
@@ -212,6 +214,78 @@ TEST_F(RoomTest, SnappedRelativeRotationSetsOrientationAtOnce) {
   EXPECT_EQ(room.moving_count(), 0u);
 }
 
+// A snap to where the object already is (q, or -q: the same orientation)
+// changes nothing: no frame entry, the same last_changed_tick, the same
+// stored bits (not flipped to -q). So for a relative snap by the
+// identity, and a snap away and back within one tick.
+TEST_F(RoomTest, ASnapToTheCurrentOrientationChangesNothing) {
+  const Quat q = about_y(37);
+  const Quat y10 = about_y(10);
+  const std::vector<std::pair<std::string, std::vector<CommandKind>>> cases = {
+      {"snap q", {Snap{q}}},
+      {"snap -q", {Snap{-q}}},
+      {"relative snap by identity, world", {RelativeTarget{identity(), RelativeFrame::kWorld, true}}},
+      {"relative snap by identity, local", {RelativeTarget{identity(), RelativeFrame::kLocal, true}}},
+      {"relative snap by -identity", {RelativeTarget{-identity(), RelativeFrame::kWorld, true}}},
+      {"snap away and back", {Snap{y10}, Snap{-q}}},
+  };
+  for (const auto& [name, commands] : cases) {
+    SCOPED_TRACE(name);
+    const std::string id = "a" + std::to_string(next);
+    create(id, 1.0, q);
+    const Frame created = tick();
+    ASSERT_EQ(created.objects.count(id), 1u);
+    const auto before = *room.get_object(id);
+    for (const CommandKind& c : commands) ASSERT_TRUE(room.enqueue({id, c}).ok());
+    const Frame f = tick();
+    EXPECT_EQ(f.objects.count(id), 0u);
+    const auto after = *room.get_object(id);
+    EXPECT_EQ(after.last_changed_tick, before.last_changed_tick);
+    EXPECT_EQ(after.orientation, before.orientation);  // bit for bit, same sign
+    EXPECT_TRUE(after.at_target);
+    EXPECT_EQ(room.moving_count(), 0u);
+    RecordingSink snap;
+    room.snapshot(snap);
+    EXPECT_EQ(snap.last().objects.at(id), before.orientation);
+  }
+}
+
+// The target held as -orientation (a target of -q is q): a relative snap
+// by the identity sets the orientation to that target, still q.
+TEST_F(RoomTest, ARelativeSnapByTheIdentityDoesNotFlipTheSign) {
+  const Quat q = about_y(-50);
+  create("a", 1.0, q);
+  tick();
+  target("a", -q);
+  EXPECT_TRUE(tick().objects.empty());
+  const auto before = *room.get_object("a");
+  ASSERT_TRUE(before.at_target);
+  ASSERT_TRUE(room.enqueue({"a", RelativeTarget{identity(), RelativeFrame::kWorld, true}}).ok());
+  EXPECT_TRUE(tick().objects.empty());
+  const auto after = *room.get_object("a");
+  EXPECT_EQ(after.orientation, before.orientation);
+  EXPECT_EQ(after.last_changed_tick, before.last_changed_tick);
+}
+
+// A turning object snapped to the orientation it has reached stops there:
+// it did not move in this tick, so the frame does not carry it.
+TEST_F(RoomTest, SnappingATurningObjectWhereItIsStopsItWithoutAFrameEntry) {
+  create("a", 1.0);
+  target("a", about_y(90));
+  tick();
+  tick();
+  const auto before = *room.get_object("a");
+  ASSERT_FALSE(before.at_target);
+  ASSERT_TRUE(room.enqueue({"a", Snap{-before.orientation}}).ok());
+  EXPECT_TRUE(tick().objects.empty());
+  const auto after = *room.get_object("a");
+  EXPECT_EQ(after.orientation, before.orientation);
+  EXPECT_EQ(after.last_changed_tick, before.last_changed_tick);
+  EXPECT_TRUE(after.at_target);
+  EXPECT_EQ(room.moving_count(), 0u);
+  EXPECT_TRUE(tick().objects.empty());
+}
+
 TEST_F(RoomTest, SpeedChangeAppliesFromTheNextTick) {
   create("a", 1.0);
   target("a", about_y(90));
@@ -273,6 +347,111 @@ TEST_F(RoomTest, ChangesSinceCoalescesWhatASubscriberMissed) {
   ASSERT_TRUE(room.changes_since(next - 1, none));
   EXPECT_TRUE(none.last().objects.empty());
   EXPECT_TRUE(none.last().removed.empty());
+}
+
+// Commands queued for an object are its own: deleting it drops them, and
+// an object created again with the same id before the tick starts from
+// its creation state, whatever its predecessor was sent (each kind of
+// command; a batch too). Commands sent after the re-creation apply.
+TEST_F(RoomTest, ARecreatedObjectDoesNotInheritTheCommandsOfTheDeletedOne) {
+  const Quat born = about_y(20);
+  const std::vector<std::pair<std::string, CommandKind>> kinds = {
+      {"target", AbsoluteTarget{about_y(120)}},
+      {"relative", RelativeTarget{about_y(45), RelativeFrame::kWorld}},
+      {"relative local", RelativeTarget{about_y(45), RelativeFrame::kLocal}},
+      {"relative snap", RelativeTarget{about_y(45), RelativeFrame::kWorld, true}},
+      {"snap", Snap{about_y(-70)}},
+      {"speed", SetSpeed{0.25}},
+  };
+  for (const bool batch : {false, true}) {
+    for (const auto& [name, kind] : kinds) {
+      SCOPED_TRACE(name + (batch ? " (batch)" : ""));
+      const std::string id = "a" + std::to_string(next);
+      create(id, 1.0, about_y(-30));
+      tick();
+      if (batch) {
+        ASSERT_TRUE(room.enqueue_all({{id, kind}, {id, kind}}).ok());
+      } else {
+        ASSERT_TRUE(room.enqueue({id, kind}).ok());
+      }
+      ASSERT_TRUE(room.delete_object(id).ok());
+      create(id, 2.0, born);
+      const Quat created_as = room.get_object(id)->orientation;
+      const Frame f = tick();  // a copy: the next ticks grow sink.frames
+      EXPECT_EQ(f.removed, std::vector<std::string>{id});
+      ASSERT_EQ(f.objects.count(id), 1u);
+      EXPECT_EQ(f.objects.at(id), created_as);
+      for (int k = 0; k < 3; ++k) {
+        const auto info = *room.get_object(id);
+        EXPECT_EQ(info.orientation, created_as) << k;
+        EXPECT_TRUE(info.at_target) << k;
+        EXPECT_LT(angle_between(info.target, born), 1e-7) << k;
+        EXPECT_FLOAT_EQ(static_cast<float>(info.max_speed_rad_per_s), 2.0f) << k;
+        EXPECT_EQ(info.last_changed_tick, f.tick) << k;
+        EXPECT_TRUE(tick().objects.empty()) << k;
+      }
+      EXPECT_EQ(room.moving_count(), 0u);
+    }
+  }
+}
+
+TEST_F(RoomTest, CommandsSentAfterARecreationApply) {
+  create("a", 1.0);
+  target("a", about_y(-90));
+  ASSERT_TRUE(room.delete_object("a").ok());
+  create("a", 1.0);
+  target("a", about_y(90));                                  // dropped
+  ASSERT_TRUE(room.enqueue({"a", SetSpeed{0.5}}).ok());      // dropped
+  ASSERT_TRUE(room.delete_object("a").ok());
+  create("a", 2.0);
+  ASSERT_TRUE(room.enqueue({"a", SetSpeed{3.0}}).ok());  // the third one's
+  target("a", about_y(60));
+  const Frame& f = tick();
+  const auto info = *room.get_object("a");
+  EXPECT_FLOAT_EQ(static_cast<float>(info.max_speed_rad_per_s), 3.0f);
+  EXPECT_LT(angle_between(info.target, about_y(60)), 1e-7);
+  EXPECT_NEAR(angle_between(identity(), f.objects.at("a")), 3.0 / kHz, 1e-6);
+}
+
+// An id deleted, created again and deleted again: a frame (one tick's, or
+// a coalesced one over several ticks) lists its removal once. Applied
+// removals first, the frames give the room's state in each case.
+TEST_F(RoomTest, AFrameListsARemovedIdOnce) {
+  create("a", 1.0);
+  create("b", 1.0);
+  tick();
+  const Tick since = next - 1;
+  // In one tick: deleted, re-created, deleted, re-created.
+  ASSERT_TRUE(room.delete_object("a").ok());
+  create("a", 1.0, about_y(10));
+  ASSERT_TRUE(room.delete_object("a").ok());
+  create("a", 1.0, about_y(20));
+  // Created and deleted within the tick.
+  create("c", 1.0);
+  ASSERT_TRUE(room.delete_object("c").ok());
+  const Frame one = tick();
+  EXPECT_EQ(one.removed, (std::vector<std::string>{"a", "c"}));
+  ASSERT_EQ(one.objects.count("a"), 1u);
+  EXPECT_LT(angle_between(one.objects.at("a"), about_y(20)), 1e-7);
+  EXPECT_EQ(one.objects.count("c"), 0u);
+  // Over ticks: b deleted, re-created, deleted.
+  ASSERT_TRUE(room.delete_object("b").ok());
+  tick();
+  create("b", 1.0);
+  tick();
+  ASSERT_TRUE(room.delete_object("b").ok());
+  tick();
+  RecordingSink catchup;
+  ASSERT_TRUE(room.changes_since(since, catchup));
+  std::vector<std::string> removed = catchup.last().removed;
+  std::sort(removed.begin(), removed.end());
+  EXPECT_EQ(removed, (std::vector<std::string>{"a", "b", "c"}));
+  // Removals first: a is there (re-created), b and c are not.
+  std::map<std::string, Quat> state{{"a", identity()}, {"b", identity()}};
+  for (const auto& id : catchup.last().removed) state.erase(id);
+  for (const auto& [id, q] : catchup.last().objects) state[id] = q;
+  ASSERT_EQ(state.size(), 1u);
+  EXPECT_LT(angle_between(state.at("a"), about_y(20)), 1e-7);
 }
 
 TEST_F(RoomTest, ChangesSinceRefusesWhenDeletionsAreForgotten) {
@@ -341,12 +520,17 @@ TEST_F(RoomTest, IdenticalInputsGiveIdenticalFrames) {
 }
 
 // The room's views of its state agree with the frames it sent, whatever
-// mix of commands, creations and deletions came before: get_object()
-// reports each object's orientation as of its last frame and the tick of
-// that frame, snapshot() is the fold of every frame, and changes_since(k)
-// is the fold of the frames after k. (Turning objects keep their current
+// mix of commands, creations, deletions and re-creations of the same ids
+// came before: get_object() reports each object's orientation as of its
+// last frame and the tick of that frame, snapshot() is the fold of every
+// frame, and changes_since(k) applied to the fold of the frames up to k
+// gives the same state. A fold applies a frame's removed ids first, then
+// its objects (the order the proto prescribes). A frame lists an id at
+// most once in its removals. (Turning objects keep their current
 // orientation in the turn set, at-rest ones in the object: this is what
-// checks that the two never disagree.)
+// checks that the two never disagree.) An object created again with a
+// deleted one's id starts at rest where it was created, whatever was
+// queued for its predecessor.
 TEST_F(RoomTest, StateReadsAgreeWithTheFramesSent) {
   std::mt19937_64 rng(4242);
   std::uniform_int_distribution<int> pick_object(0, 29), pick_action(0, 99);
@@ -355,19 +539,40 @@ TEST_F(RoomTest, StateReadsAgreeWithTheFramesSent) {
     Quat orientation;
     Tick tick;
   };
+  using State = std::map<std::string, Quat>;
   std::map<std::string, Seen> world;  // the fold of every frame
+  std::map<Tick, State> world_at;     // the fold of the frames up to a tick
+  world_at[0] = {};
+  const auto apply_frame = [](State& state, const Frame& g) {
+    for (const auto& id : g.removed) state.erase(id);
+    for (const auto& [id, q] : g.objects) state[id] = q;
+  };
+  const auto has_duplicates = [](std::vector<std::string> ids) {
+    std::sort(ids.begin(), ids.end());
+    return std::adjacent_find(ids.begin(), ids.end()) != ids.end();
+  };
   std::vector<Frame> frames;
-  int created = 0;
+  int created = 0, recreated = 0, recreated_with_commands = 0;
   for (int step = 0; step < 400; ++step) {
-    for (int c = 0; c < 6; ++c) {
+    // Created in this step and sent nothing since: their creation state.
+    std::map<std::string, Quat> fresh;
+    // Ids with commands queued in this step.
+    std::set<std::string> commanded;
+    const auto create_as = [&](const std::string& id, int action) {
+      ASSERT_TRUE(room.create_object({id, about_y(deg(rng)), 0.5 + action * 0.05, "", std::nullopt}).ok());
+      fresh[id] = room.get_object(id)->orientation;
+      ++created;
+    };
+    for (int c = 0; c < 8; ++c) {
       const std::string id = "o" + std::to_string(pick_object(rng));
       const int action = pick_action(rng);
       if (!room.has_object(id)) {
-        if (action < 50) {
-          ASSERT_TRUE(room.create_object({id, about_y(deg(rng)), 0.5 + action * 0.05, "", std::nullopt}).ok());
-          ++created;
-        }
+        if (action < 50) create_as(id, action);
         continue;
+      }
+      if (action < 74) {
+        fresh.erase(id);
+        commanded.insert(id);
       }
       if (action < 40) {
         target(id, about_y(deg(rng)));
@@ -379,12 +584,22 @@ TEST_F(RoomTest, StateReadsAgreeWithTheFramesSent) {
         ASSERT_TRUE(room.enqueue({id, SetSpeed{action < 65 ? 0.0 : 2.5}}).ok());
       } else if (action < 74) {
         ASSERT_TRUE(room.delete_object(id).ok());
+      } else if (action < 84) {
+        // Deleted and created again before the tick.
+        recreated_with_commands += commanded.count(id) > 0 ? 1 : 0;
+        ASSERT_TRUE(room.delete_object(id).ok());
+        create_as(id, action);
+        ++recreated;
       }
     }
-    const Frame& f = tick();
+    const Frame f = tick();
     frames.push_back(f);
+    ASSERT_FALSE(has_duplicates(f.removed)) << step;
     for (const auto& id : f.removed) world.erase(id);
     for (const auto& [id, q] : f.objects) world[id] = Seen{q, f.tick};
+    State& fold = world_at[f.tick];
+    fold = std::prev(world_at.find(f.tick))->second;
+    apply_frame(fold, f);
 
     ASSERT_EQ(world.size(), room.object_count()) << step;
     for (const auto& [id, seen] : world) {
@@ -393,36 +608,50 @@ TEST_F(RoomTest, StateReadsAgreeWithTheFramesSent) {
       ASSERT_EQ(info->orientation, seen.orientation) << id << " at step " << step;
       ASSERT_EQ(info->last_changed_tick, seen.tick) << id << " at step " << step;
     }
+    for (const auto& [id, q] : fresh) {
+      const auto info = room.get_object(id);
+      ASSERT_TRUE(info.ok()) << id;
+      ASSERT_EQ(info->orientation, q) << id << " at step " << step;
+      ASSERT_TRUE(info->at_target) << id << " at step " << step;
+      ASSERT_EQ(f.objects.count(id), 1u) << id << " at step " << step;
+    }
     if (step % 25 == 24) {
       RecordingSink snap;
       room.snapshot(snap);
       std::map<std::string, Quat> all;
       for (const auto& [id, seen] : world) all[id] = seen.orientation;
       ASSERT_EQ(snap.last().objects, all) << step;
-      for (std::size_t back : {1u, 3u, 10u}) {
+      for (std::size_t back : {1u, 3u, 10u, 25u}) {
         const Tick since = f.tick - back;
         RecordingSink catchup;
         ASSERT_TRUE(room.changes_since(since, catchup));
-        std::map<std::string, Quat> changed;
-        std::vector<std::string> removed;
-        for (const Frame& g : frames) {
-          if (g.tick <= since) continue;
-          for (const auto& id : g.removed) {
+        const Frame& g = catchup.last();
+        ASSERT_FALSE(has_duplicates(g.removed)) << step << " since " << since;
+        State caught_up = world_at.at(since);
+        apply_frame(caught_up, g);
+        ASSERT_EQ(caught_up, all) << step << " since " << since;
+        // What it lists: the latest orientation of each object changed
+        // after `since`, and each id deleted after it, once.
+        State changed;
+        std::set<std::string> removed;
+        for (const Frame& h : frames) {
+          if (h.tick <= since) continue;
+          for (const auto& id : h.removed) {
             changed.erase(id);
-            removed.push_back(id);
+            removed.insert(id);
           }
-          for (const auto& [id, q] : g.objects) changed[id] = q;
+          for (const auto& [id, q] : h.objects) changed[id] = q;
         }
         // An id deleted then created again is both removed and present.
-        ASSERT_EQ(catchup.last().objects, changed) << step << " since " << since;
-        std::sort(removed.begin(), removed.end());
-        std::vector<std::string> got = catchup.last().removed;
-        std::sort(got.begin(), got.end());
-        ASSERT_EQ(got, removed) << step << " since " << since;
+        ASSERT_EQ(g.objects, changed) << step << " since " << since;
+        ASSERT_EQ(std::set<std::string>(g.removed.begin(), g.removed.end()), removed)
+            << step << " since " << since;
       }
     }
   }
   EXPECT_GT(created, 30);
+  EXPECT_GT(recreated, 30);
+  EXPECT_GT(recreated_with_commands, 10);
 }
 
 TEST_F(RoomTest, TicksOnTheScheduleWithASimulatedClock) {
