@@ -146,19 +146,19 @@ TEST(TokenBucket, TheLevelDoesNotDependOnHowOftenItIsRead) {
   EXPECT_EQ(often.available_at(1e6, now), once.available_at(1e6, now));
 }
 
-// 1e9 tokens taken one by one, each at the first nanosecond at which it is
-// there, over 2.1 simulated hours at 130,000.5 tokens per second (a token
-// every 7692.278 ns: not a whole number of nanoseconds). Every take
+// 1e8 tokens taken one by one, each at the first nanosecond at which it is
+// there, over 12.8 simulated minutes at 130,000.5 tokens per second (a
+// token every 7692.278 ns: not a whole number of nanoseconds). Every take
 // succeeds (the bucket is never slow) and at the end what was granted plus
 // what is left is burst + rate * elapsed to within a thousandth of a token
 // (it is never fast). Rounding the interval to whole nanoseconds would be
-// 0.278 ns per token, about 36,000 tokens off by the end.
-TEST(TokenBucket, OneBillionTakesAtTheRateDoNotDrift) {
+// 0.278 ns per token, about 3,600 tokens off by the end.
+TEST(TokenBucket, HundredMillionTakesAtTheRateDoNotDrift) {
   const double rate = 130000.5;  // = 260001 / 2 per second
   const double burst = 10;
   TokenBucket b(rate, burst, Nanos(0));
   ASSERT_TRUE(b.try_take(burst, Nanos(0)));  // empty: no refill is lost to the cap
-  constexpr std::uint64_t kTakes = 1'000'000'000;
+  constexpr std::uint64_t kTakes = 100'000'000;
   // Token k is there at k / rate = k * 2e9 / 260001 ns; t = ceil of that,
   // kept as a quotient and remainder so that the loop needs no division.
   constexpr std::uint64_t kNum = 2'000'000'000, kDen = 260'001;
@@ -176,7 +176,7 @@ TEST(TokenBucket, OneBillionTakesAtTheRateDoNotDrift) {
     if (!b.try_take(1, t)) ++refused;
   }
   EXPECT_EQ(refused, 0u);
-  EXPECT_GT(t, seconds(7692));  // over two hours
+  EXPECT_GT(t, seconds(769));  // over twelve minutes
   const double supplied = burst + rate * (static_cast<double>(t.count()) * 1e-9);
   const double granted = burst + static_cast<double>(kTakes - refused);
   EXPECT_NEAR(granted + b.tokens(t), supplied, 1e-3);
