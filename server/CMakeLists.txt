@@ -1,4 +1,5 @@
 add_subdirectory(config)   # settings, defaults, validation
+add_subdirectory(auth)     # tokens: JWS verification, keys, the access policy
 add_subdirectory(core)     # rooms, objects, ticks: no gRPC, no clock reads
 add_subdirectory(runtime)  # rooms under locks, the tick thread
 add_subdirectory(codec)    # proto <-> core, frame encoding
