@@ -6,15 +6,20 @@ find_package(OpenSSL 3 REQUIRED)
 find_package(nlohmann_json 3.11 CONFIG REQUIRED)
 
 add_library(rotsync_auth
+  authenticator.cc
   base64url.cc
   crypto.cc
   failure.cc
   jwk.cc
+  jws.cc
   key_file.cc
   key_set.cc
+  policy.cc
   principal.cc
+  signer.cc
   strict_json.cc
-  text.cc)
+  text.cc
+  verifier.cc)
 add_library(rotsync::auth ALIAS rotsync_auth)
 target_include_directories(rotsync_auth PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
