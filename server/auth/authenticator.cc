@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <exception>
 #include <optional>
 #include <utility>
 
@@ -127,7 +128,7 @@ Authenticator::Shard& Authenticator::shard_for(const Digest& digest) {
   return *shards_[digest[0] % shards_.size()];
 }
 
-Verified Authenticator::verify(std::string_view token, std::int64_t now_unix_s) {
+Verified Authenticator::verify(std::string_view token, std::int64_t now_unix_s) try {
   if (auto e = check_size(token, options_.verify)) {
     unsharded_misses_.fetch_add(1, std::memory_order_relaxed);
     return refused(*std::move(e));
@@ -176,6 +177,10 @@ Verified Authenticator::verify(std::string_view token, std::int64_t now_unix_s) 
     }
   }
   return v;
+} catch (const std::exception&) {
+  // Only an allocation can throw here (the cache's table growing); the
+  // boundary keeps it from leaving the library. Not cached, not accepted.
+  return refused({Failure::kMalformed, "token could not be verified (out of memory)"});
 }
 
 Authenticator::Stats Authenticator::stats() const {
