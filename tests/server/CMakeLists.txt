@@ -1,6 +1,7 @@
 add_subdirectory(core)
 add_subdirectory(runtime)
 add_subdirectory(config)
+add_subdirectory(auth)
 add_subdirectory(codec)
 add_subdirectory(metrics)
 add_subdirectory(rotsyncd)
