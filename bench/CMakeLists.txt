@@ -20,6 +20,12 @@ target_link_libraries(rotsync_room_benchmark PRIVATE
   rotsync::core rotsync::codec benchmark::benchmark)
 rotsync_warnings(rotsync_room_benchmark)
 
+add_executable(rotsync_auth_benchmark
+  server/auth_benchmark.cc)
+target_link_libraries(rotsync_auth_benchmark PRIVATE
+  rotsync::auth benchmark::benchmark)
+rotsync_warnings(rotsync_auth_benchmark)
+
 if(ROTSYNC_BUILD_TESTS)
   # Runs every benchmark for a moment on small sizes, so that the default test
   # run catches one that crashes or whose accuracy self-check reports an error
@@ -42,6 +48,12 @@ if(ROTSYNC_BUILD_TESTS)
   add_test(NAME room_benchmark_smoke
     COMMAND rotsync_room_benchmark --benchmark_min_time=0.01 "--benchmark_filter=/1000$")
   set_tests_properties(room_benchmark_smoke PROPERTIES
+    LABELS "smoke"
+    FAIL_REGULAR_EXPRESSION "ERROR OCCURRED"
+    TIMEOUT 120)
+  add_test(NAME auth_benchmark_smoke
+    COMMAND rotsync_auth_benchmark --benchmark_min_time=0.01)
+  set_tests_properties(auth_benchmark_smoke PROPERTIES
     LABELS "smoke"
     FAIL_REGULAR_EXPRESSION "ERROR OCCURRED"
     TIMEOUT 120)
