@@ -54,8 +54,8 @@ std::optional<std::string> base64url_decode(std::string_view text) {
   // One character carries 6 bits: a lone character in the last group
   // cannot hold a whole byte.
   if (text.size() % 4 == 1) return std::nullopt;
-  std::string out;
-  out.reserve(text.size() / 4 * 3 + 2);
+  std::string out(text.size() * 3 / 4, '\0');
+  std::size_t n = 0;
   std::uint32_t acc = 0;
   int bits = 0;
   for (const char c : text) {
@@ -65,7 +65,7 @@ std::optional<std::string> base64url_decode(std::string_view text) {
     bits += 6;
     if (bits >= 8) {
       bits -= 8;
-      out += static_cast<char>(acc >> bits & 0xFF);
+      out[n++] = static_cast<char>(acc >> bits & 0xFF);
     }
   }
   // The 2 or 4 bits left over pad the last character; anything but zero

@@ -2,11 +2,11 @@
 
 #include <exception>
 #include <new>
-#include <set>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include <absl/container/flat_hash_set.h>
 #include <absl/status/status.h>
 
 #include "server/auth/text.h"
@@ -27,7 +27,9 @@ struct Refusal {
 absl::StatusOr<json> parse_strict_json(std::string_view text) {
   // One set of member names per open container (empty for arrays), the
   // innermost last: a key event always belongs to the innermost object.
-  std::vector<std::set<std::string, std::less<>>> open;
+  // A hash set, not a list: a header of a thousand members must not cost a
+  // million comparisons before its signature is even looked at.
+  std::vector<absl::flat_hash_set<std::string>> open;
   const json::parser_callback_t callback = [&open](int /*depth*/,
                                                    json::parse_event_t event,
                                                    json& parsed) {

@@ -49,18 +49,19 @@ std::optional<TokenError> read_date(const json& claims, std::string_view name,
     return std::nullopt;
   }
   if (!it->is_number()) return bad_claims(claim(name) + " must be a number");
-  const std::string range =
-      claim(name) + " must be a NumericDate: unix seconds from 0 to 2^53 - 1";
+  const auto range = [&] {
+    return bad_claims(claim(name) + " must be a NumericDate: unix seconds from 0 to 2^53 - 1");
+  };
   if (it->is_number_unsigned()) {
     const auto v = it->get<std::uint64_t>();
-    if (v >= static_cast<std::uint64_t>(kMaxNumericDate)) return bad_claims(range);
+    if (v >= static_cast<std::uint64_t>(kMaxNumericDate)) return range();
     out = static_cast<std::int64_t>(v);
   } else if (it->is_number_integer()) {  // negative: non-negative ones are unsigned
-    return bad_claims(range);
+    return range();
   } else {
     const double v = it->get<double>();
     if (!std::isfinite(v) || v < 0 || v >= static_cast<double>(kMaxNumericDate)) {
-      return bad_claims(range);
+      return range();
     }
     out = static_cast<std::int64_t>(std::floor(v));
   }
@@ -77,15 +78,15 @@ std::optional<TokenError> read_ids(const json& list, std::string_view name, bool
   }
   out.reserve(list.size());
   for (std::size_t i = 0; i < list.size(); ++i) {
-    const std::string entry = claim(name) + "[" + std::to_string(i) + "]";
-    if (!list[i].is_string()) return bad_claims(entry + " must be a string");
+    const auto entry = [&] { return claim(name) + "[" + std::to_string(i) + "]"; };
+    if (!list[i].is_string()) return bad_claims(entry() + " must be a string");
     const auto& id = list[i].get_ref<const std::string&>();
     if (star != nullptr && id == "*") {
       *star = true;
       continue;
     }
     if (const std::string problem = id_problem(id); !problem.empty()) {
-      return bad_claims(entry + " " + problem);
+      return bad_claims(entry() + " " + problem);
     }
     out.push_back(id);
   }
@@ -169,10 +170,10 @@ std::variant<Claims, TokenError> read_claims(const json& c) {
 
 std::optional<TokenError> check_audience(const json& c, const std::string& audience) {
   const auto aud = c.find("aud");
-  const std::string want = quote(audience, kMaxIdBytes);
+  const auto want = [&] { return quote(audience, kMaxIdBytes); };
   if (aud == c.end()) {
     return refusal(Failure::kWrongAudience,
-                   "token has no 'aud' claim; rotsync expects audience " + want);
+                   "token has no 'aud' claim; rotsync expects audience " + want());
   }
   const bool found =
       aud->is_string() ? aud->get_ref<const std::string&>() == audience
@@ -180,7 +181,7 @@ std::optional<TokenError> check_audience(const json& c, const std::string& audie
                            return a.get_ref<const std::string&>() == audience;
                          });
   if (!found) {
-    return refusal(Failure::kWrongAudience, "token 'aud' does not include " + want);
+    return refusal(Failure::kWrongAudience, "token 'aud' does not include " + want());
   }
   return std::nullopt;
 }
