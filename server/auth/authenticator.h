@@ -64,6 +64,8 @@ class Authenticator {
   // verify_token() with the current keys and options.verify, through the
   // cache. With no keys: Failure::kUnknownKey, "no token keys are
   // configured". Empty and oversized tokens are refused before hashing.
+  // Should memory run out, Failure::kMalformed, "token could not be
+  // verified (out of memory)": never an exception, never an acceptance.
   Verified verify(std::string_view token, std::int64_t now_unix_s);
 
   struct Stats {

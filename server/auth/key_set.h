@@ -79,8 +79,8 @@ class Key {
 class KeySet {
  public:
   // The keys of a JWK Set text, or INVALID_ARGUMENT saying what is wrong
-  // and where, e.g. "keys[2] (kid 'k3'): \"x\" must be 32 bytes (an Ed25519
-  // public key), got 31". The rules:
+  // and where, e.g. "keys[2] (kid 'k3'): \"x\" is 31 bytes; an Ed25519 key
+  // must be 32 bytes". The rules:
   //  - at most kMaxKeySetBytes of text; strict JSON: no duplicate member
   //    names at any depth;
   //  - the top level an object with a non-empty "keys" array of at most
@@ -97,7 +97,7 @@ class KeySet {
   //    least 32 bytes;
   //  - EdDSA: "kty" "OKP", "crv" "Ed25519" and "x", base64url of 32 bytes.
   //  Other members are ignored. Messages never contain "k" or "d".
-  // INTERNAL when OpenSSL fails.
+  // INTERNAL when OpenSSL fails; RESOURCE_EXHAUSTED when memory does.
   static absl::StatusOr<std::shared_ptr<const KeySet>> parse(std::string_view jwks_json);
 
   // Reads and parses the JWK Set file at `path` (symbolic links followed).
