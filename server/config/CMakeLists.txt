@@ -1,6 +1,9 @@
 # rotsync::config — rotsyncd's settings, their defaults and validation. No
 # parsing here: main() reads flags, environment and file.
-add_library(rotsync_config server_config.cc)
+add_library(rotsync_config
+  host_port.cc
+  server_config.cc
+  value_text.cc)
 add_library(rotsync::config ALIAS rotsync_config)
 target_include_directories(rotsync_config PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
