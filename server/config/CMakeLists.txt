@@ -1,8 +1,10 @@
-# rotsync::config — rotsyncd's settings, their defaults and validation. No
-# parsing here: main() reads flags, environment and file.
+# rotsync::config — rotsyncd's settings: ServerConfig, the settings table
+# (names, help, bounds, text forms) and validation. No flags, environment
+# or files here: main() (server/rotsyncd) reads those.
 add_library(rotsync_config
   host_port.cc
   server_config.cc
+  settings_table.cc
   value_text.cc)
 add_library(rotsync::config ALIAS rotsync_config)
 target_include_directories(rotsync_config PUBLIC

@@ -1,21 +1,35 @@
-// ServerConfig: every setting of rotsyncd, with its default and bounds,
-// declared once.
+// ServerConfig: every setting of rotsyncd, with its default.
 //
 // main() fills it from flags, environment and a config file (flags override
 // environment override file: server/rotsyncd/flags.h) and calls validate()
 // before anything starts; a bad setting stops the start with a message that
 // names it. Nothing below main() reads flags, environment or files.
+//
+// Each field has one row in the settings table (settings_table.h): its
+// name, help, bounds and text form. The bounds live there, once; validate()
+// walks the table and then checks what involves several settings.
 #pragma once
 
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <string>
-
-#include <absl/status/status.h>
+#include <vector>
 
 namespace rotsync::config {
 
+struct Setting;  // settings_table.h
+
 enum class LogFormat { kHuman, kJson };
+
+// Why a configuration is not valid.
+struct ConfigError {
+  // The settings at fault, the one the message starts with first; never
+  // empty. The message names each by its flag.
+  std::vector<const Setting*> settings;
+  // One line: "--tick-hz is 500; it must be from 1 to 240 (hertz)".
+  std::string message;
+};
 
 struct ServerConfig {
   // gRPC listen address, host:port. 127.0.0.1 by default: rotsyncd only
@@ -52,17 +66,13 @@ struct ServerConfig {
   // A room of turning objects created at start (./scripts/run); empty: none.
   std::string demo_room;
 
-  // OK, or INVALID_ARGUMENT naming the first bad setting and its bounds.
-  absl::Status validate() const;
+  // nullopt when valid; otherwise the first problem: each setting's own
+  // bound in table order, then the checks between settings.
+  std::optional<ConfigError> validate() const;
 };
 
-// Bounds, shared by validate() and the docs.
+// Bounds of tick_hz, shared by its row and the codec (CreateRoom's rate).
 inline constexpr double kMinTickHz = 1;
 inline constexpr double kMaxTickHz = 240;
-
-// A host:port with a port in 1..65535 (0 allowed: pick a free port, for
-// tests). Host may be a name, an IPv4 address or a bracketed IPv6 address.
-absl::Status check_host_port(const std::string& value, const std::string& setting,
-                             bool allow_empty);
 
 }  // namespace rotsync::config

@@ -1,10 +1,17 @@
 # rotsyncd: the server executable and the libraries its main() wires.
 #
 #   rotsyncd_config   flags, environment and config file -> ServerConfig
-#                     (settings table, --help, --print-config)
+#                     (--help, --print-config; the settings table itself is
+#                     rotsync::config's)
 #   rotsyncd_logging  the "rotsyncd" spdlog logger, human or JSON lines
 find_package(nlohmann_json 3.11 CONFIG REQUIRED)
 find_package(spdlog CONFIG REQUIRED)
+# toml++ reads the config file. Its headers only: settings.cc compiles the
+# parser in (TOML_HEADER_ONLY), so rotsyncd needs no libtomlplusplus.so at
+# run time; the package's imported target would link that library.
+find_package(tomlplusplus 3.3 CONFIG REQUIRED)
+get_target_property(ROTSYNC_TOMLPLUSPLUS_INCLUDE tomlplusplus::tomlplusplus
+  INTERFACE_INCLUDE_DIRECTORIES)
 
 add_library(rotsyncd_config
   flags.cc
@@ -12,8 +19,9 @@ add_library(rotsyncd_config
 target_include_directories(rotsyncd_config PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_compile_features(rotsyncd_config PUBLIC cxx_std_20)
+target_include_directories(rotsyncd_config SYSTEM PRIVATE ${ROTSYNC_TOMLPLUSPLUS_INCLUDE})
 target_link_libraries(rotsyncd_config
-  PUBLIC rotsync::config
+  PUBLIC rotsync::config absl::statusor
   PRIVATE nlohmann_json::nlohmann_json)
 rotsync_warnings(rotsyncd_config)
 

@@ -1,18 +1,16 @@
 // rotsyncd's command line, environment and config file.
 //
-// Every setting of settings.h can be given three ways; the first found wins:
+// Every setting of the table (server/config/settings_table.h) can be given
+// three ways; the first found wins:
 //   1. a flag:                   --tick-hz 120   (or --tick-hz=120; the last
 //                                                  one wins when repeated)
 //   2. an environment variable:  ROTSYNC_TICK_HZ=120  (set counts, even empty)
 //   3. the config file:          tick-hz = 120
-// and otherwise the default of config::ServerConfig.
+// and otherwise the default of config::ServerConfig. A boolean flag alone
+// means true (--insecure); its value goes after "=" (--insecure=false).
 //
-// The config file is named by --config FILE (or ROTSYNC_CONFIG). Its format
-// is TOML, the part of it flat settings need: `key = value` lines, keys
-// being the flag names without "--"; strings in "double" (with \" \\ \n \t
-// escapes) or 'single' quotes, numbers bare (TOML's 1_000 separators
-// allowed); `#` starts a comment; blank lines are ignored. Sections, arrays,
-// a key given twice and unknown keys are errors.
+// The config file is named by --config FILE (or ROTSYNC_CONFIG); its format
+// is flat TOML (server/rotsyncd/settings.h).
 //
 // (CLI11's own set_config()/envname() are not used: CLI11 2.1.2 reads the
 // file before the environment and lets the file win over it.)

@@ -1,63 +1,55 @@
-// rotsyncd's settings table: every field of config::ServerConfig, declared
-// once (settings.cc), with its name, --help text and bounds. The flag
-// (--tick-hz), the environment variable (ROTSYNC_TICK_HZ), the config-file
-// key (tick-hz), --help, --print-config and the tests all come from here.
+// rotsyncd's settings from a config file's text (--config FILE): TOML,
+// read with toml++, flat. Keys are the setting names of the table
+// (server/config/settings_table.h):
 //
-// The bounds themselves are enforced by config::ServerConfig::validate();
-// the numeric bounds here are what --help says, and tests/server/rotsyncd
-// checks that validate() accepts exactly [min, max].
+//   listen = "0.0.0.0:50051"      # text and choices: strings
+//   tick-hz = 120                 # whole and real numbers: bare (1_000 allowed)
+//   insecure = true               # booleans: bare
+//   auth-leeway = "30s"           # durations: strings with a unit ("0" for off)
+//   auth-issuers = ["https://a.example", "https://b.example"]   # lists: arrays
 //
-// Adding a setting: a field in ServerConfig with its bound in validate(), a
-// row in settings.cc (with an example value), a test in tests/server/config.
-// tests/server/rotsyncd then covers the new row by itself: the three ways of
-// setting it, --help, --print-config and (numeric settings) its bounds.
+// Anything else is refused with its line: tables ([sections], dotted keys,
+// inline tables), unknown keys (with a did-you-mean), a key given twice,
+// arrays for a setting that is not a list, values of the wrong type ("a
+// number goes without quotes"). Whether a value is in its setting's range
+// is left to Setting::set() and ServerConfig::validate(), as for flags.
 #pragma once
 
-#include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
-#include "server/config/server_config.h"
+#include <absl/status/statusor.h>
+
+#include "server/config/settings_table.h"
 
 namespace rotsync::rotsyncd {
 
-enum class ValueKind {
-  kText,   // any text; validate() judges it (addresses, the log level)
-  kWhole,  // a whole number, decimal
-  kReal,   // a number (decimal or exponent form)
-  kChoice  // one of a fixed list of words
+// One setting's value from a config file.
+struct FileValue {
+  const config::Setting* setting = nullptr;
+  // In Setting::set()'s form (value_text.h): "120", "30s", "a,b", "true".
+  std::string text;
+  // The key and value as TOML, for errors about the value: "tick-hz = 120".
+  std::string as_written;
+  int line = 0;  // of the key, from 1
 };
 
-struct Setting {
-  std::string name;        // "tick-hz": flag --tick-hz, env ROTSYNC_TICK_HZ, file key tick-hz
-  std::string group;       // the --help section
-  std::string value_name;  // "HZ", in --help
-  std::string help;        // what it does, one sentence
-  ValueKind kind = ValueKind::kText;
-  // kWhole, kReal: the bounds validate() enforces (inclusive).
-  double min = 0;
-  double max = 0;
-  // What a valid value looks like, for --help and error messages:
-  // "from 1 to 240 (hertz)", "one of human, json", "host:port".
-  std::string bounds;
-  // A valid value other than the default, in the form set() reads: shown by
-  // --help and used by the tests to prove each route reaches the field.
-  std::string example;
-  // Reads text (from a flag, the environment or the file) into config.
-  // False when the text is not of the setting's kind (not a number, not
-  // one of the choices); bounds are left to validate().
-  bool (*set)(config::ServerConfig& config, std::string_view text) = nullptr;
-  // The value in config as text, in the form set() reads back.
-  std::string (*get)(const config::ServerConfig& config) = nullptr;
+// The settings `text` gives, in file order; or INVALID_ARGUMENT with one
+// line, "<origin> line 3: <what is wrong>" (origin: "config file
+// /etc/rotsyncd.toml"). Never throws, crashes or hangs, whatever the
+// bytes: a fuzz target calls it with arbitrary input (invalid UTF-8, NULs,
+// deep nesting, huge numbers are all errors).
+absl::StatusOr<std::vector<FileValue>> parse_config_text(std::string_view text,
+                                                         std::string_view origin);
 
-  std::string flag() const { return "--" + name; }  // "--tick-hz"
-  std::string env() const;                          // "ROTSYNC_TICK_HZ"
-};
+// "name = value" for `setting` in the config file's syntax, `value` being
+// in set()'s form: tick-hz = 120, listen = "[::1]:50051", auth-leeway =
+// "30s", auth-issuers = ["a", "b"]. For --help and messages.
+std::string config_file_line(const config::Setting& setting, const std::string& value);
 
-// Every setting, in --help order.
-std::span<const Setting> settings();
-
-// The setting called `name` (file key / flag without "--"), or nullptr.
-const Setting* find_setting(std::string_view name);
+// " (did you mean <prefix>tick-hz?)" when `name` is a setting's name
+// written another way (tick_hz, TICK_HZ, --tick-hz); else "".
+std::string did_you_mean(std::string_view name, std::string_view prefix);
 
 }  // namespace rotsync::rotsyncd

@@ -1,6 +1,7 @@
 add_executable(rotsync_config_test
   host_port_test.cc
   server_config_test.cc
+  settings_table_test.cc
   value_text_test.cc)
 target_link_libraries(rotsync_config_test PRIVATE rotsync::config GTest::gtest_main)
 set_target_properties(rotsync_config_test PROPERTIES

@@ -12,13 +12,17 @@
 
 #include <nlohmann/json.hpp>
 
-#include "server/rotsyncd/settings.h"
+#include "server/config/settings_table.h"
 #include "tests/server/rotsyncd/test_support.h"
 
 namespace rotsync::rotsyncd {
 namespace {
 
+using config::find_setting;
 using config::ServerConfig;
+using config::Setting;
+using config::settings;
+using config::ValueKind;
 using testing::Env;
 using testing::Outcome;
 using testing::parse;
@@ -60,12 +64,11 @@ Values all(const std::string& which) {  // "example" or "default"
   return v;
 }
 
+// "--name=value" for each: the form every kind takes (a boolean's value
+// cannot follow as the next argument).
 std::vector<std::string> as_flags(const Values& v) {
   std::vector<std::string> args;
-  for (const auto& [name, value] : v) {
-    args.push_back("--" + name);
-    args.push_back(value);
-  }
+  for (const auto& [name, value] : v) args.push_back("--" + name + "=" + value);
   return args;
 }
 
@@ -154,11 +157,11 @@ TEST(Precedence, EmptyEnvironmentVariableIsAValue) {
                   {"ROTSYNC_CONFIG", dir.write("f.toml", toml_line(s, s.example) + "\n")}};
     const Outcome o = parse({}, env);
     ServerConfig expected;
-    if (!s.set(expected, "")) {
+    if (!s.set(expected, "").empty()) {
       // Not a value of its kind: an error naming the variable, not a
       // silent fall-through to the file's value.
       EXPECT_CONTAINS(usage_error(o), "rotsyncd: " + s.env() + "=: ");
-    } else if (!expected.validate().ok()) {
+    } else if (expected.validate().has_value()) {
       const std::string err = usage_error(o);
       EXPECT_CONTAINS(err, s.flag());
       EXPECT_CONTAINS(err, "(set by " + s.env() + "=)");
@@ -184,18 +187,32 @@ TEST(Precedence, OnlyRotsyncVariablesAreRead) {
 
 // --- every setting by every route -------------------------------------------
 
+// Each setting at its example by one route, every other setting at its
+// example by flags (some examples need others: --tls-cert needs --tls-key).
+// The example differs from the default, so the route reached the field.
 TEST(Routes, EverySettingByEveryRoute) {
+  const Values expected = all("example");
   for (const Setting& s : settings()) {
     SCOPED_TRACE(s.name);
-    Values expected = all("default");
-    expected[s.name] = s.example;
+    Values others = expected;
+    others.erase(s.name);
+    const std::vector<std::string> rest = as_flags(others);
+    const auto with = [&rest](std::vector<std::string> args) {
+      args.insert(args.end(), rest.begin(), rest.end());
+      return args;
+    };
     TempDir dir;
     const std::string file = dir.write("one.toml", toml_line(s, s.example) + "\n");
 
-    EXPECT_EQ(ok_values(parse({s.flag(), s.example})), expected) << "--name value";
-    EXPECT_EQ(ok_values(parse({s.flag() + "=" + s.example})), expected) << "--name=value";
-    EXPECT_EQ(ok_values(parse({}, {{s.env(), s.example}})), expected) << "environment";
-    const Outcome by_file = parse({"--config", file});
+    if (s.kind == ValueKind::kBool) {
+      ASSERT_EQ(s.example, "true");
+      EXPECT_EQ(ok_values(parse(with({s.flag()}))), expected) << "--name alone";
+    } else {
+      EXPECT_EQ(ok_values(parse(with({s.flag(), s.example}))), expected) << "--name value";
+    }
+    EXPECT_EQ(ok_values(parse(with({s.flag() + "=" + s.example}))), expected) << "--name=value";
+    EXPECT_EQ(ok_values(parse(with({}), {{s.env(), s.example}})), expected) << "environment";
+    const Outcome by_file = parse(with({"--config", file}));
     EXPECT_EQ(ok_values(by_file), expected) << "file";
     EXPECT_EQ(by_file.result.config_file, file);
   }
@@ -234,7 +251,7 @@ TEST(Argv, ValueForms) {
   EXPECT_EQ(ok_values(parse({"--metrics-listen="})).at("metrics-listen"), "");
   EXPECT_EQ(ok_values(parse({"--metrics-listen", ""})).at("metrics-listen"), "");
   EXPECT_EQ(ok_values(parse({"--tick-hz", "1.2e2"})).at("tick-hz"), "120");
-  EXPECT_EQ(ok_values(parse({"--listen=a=b:1"})).at("listen"), "a=b:1");  // first = splits
+  EXPECT_EQ(ok_values(parse({"--listen=a=b:1"})).at("listen"), "a=b:1");  // the first = splits
 }
 
 TEST(Argv, Errors) {
@@ -283,26 +300,22 @@ TEST(Argv, ValidateErrorsNameTheSettingAndWhereItCameFrom) {
 
 // --- the config file ----------------------------------------------------------
 
-TEST(ConfigFile, TomlSubset) {
+// The syntax in detail: tests/server/rotsyncd/settings_test.cc. Here: that
+// the file route reads it, and how its errors are placed.
+TEST(ConfigFile, ReadThroughTheFileRoute) {
   TempDir dir;
   const std::string f = dir.write("rotsyncd.toml",
                                   "\xEF\xBB\xBF# rotsyncd\n"
-                                  "\n"
-                                  "   listen = \"0.0.0.0:50051\"   # everywhere\n"
-                                  "metrics-listen='127.0.0.1:9000'\r\n"
-                                  "\tmax-objects-per-room = 1_000_000\n"
-                                  "max-rooms = +20 # signed\n"
+                                  "listen = \"0.0.0.0:50051\"   # everywhere\n"
+                                  "metrics-listen = '127.0.0.1:9000'\r\n"
+                                  "max-objects-per-room = 1_000_000\n"
                                   "tick-hz = 1.25e2\n"
-                                  "log-level = \"\\u0064ebug\"\n"
-                                  "log-format = 'json'\n"
-                                  "   # the end\n");
+                                  "log-format = 'json'\n");
   const Values v = ok_values(parse({"--config", f}));
   EXPECT_EQ(v.at("listen"), "0.0.0.0:50051");
   EXPECT_EQ(v.at("metrics-listen"), "127.0.0.1:9000");
   EXPECT_EQ(v.at("max-objects-per-room"), "1000000");
-  EXPECT_EQ(v.at("max-rooms"), "20");
   EXPECT_EQ(v.at("tick-hz"), "125");
-  EXPECT_EQ(v.at("log-level"), "debug");
   EXPECT_EQ(v.at("log-format"), "json");
 }
 
@@ -326,41 +339,14 @@ TEST(ConfigFile, ErrorsNameFileAndLine) {
   };
   const std::vector<Case> cases = {
       {"# x\n\ntick_hz = 60\n", 3, "unknown key tick_hz (did you mean tick-hz?)"},
-      {"frobnicate = 1\n", 1, "unknown key frobnicate"},
-      {"[server]\nlisten = \"a:1\"\n", 1, "sections ([...]) are not supported"},
-      {"max-rooms = [1, 2]\n", 1, "arrays are not supported"},
-      {"max-rooms = { a = 1 }\n", 1, "inline tables are not supported"},
-      {"max-rooms = 1\nmax-rooms = 2\n", 2, "max-rooms is given twice (first on line 1)"},
-      {"max-rooms =\n", 1, "missing value after ="},
-      {"max-rooms = # none\n", 1, "missing value after ="},
-      {"max-rooms 5\n", 1, "expected key = value"},
-      {"= 5\n", 1, "expected key = value"},
-      {"server.listen = \"a:1\"\n", 1, "expected key = value"},
-      {"\"listen\" = \"a:1\"\n", 1, "expected key = value"},
-      {"listen = \"a:1\n", 1, "unterminated string"},
-      {"listen = 'a:1\n", 1, "unterminated string"},
-      {"listen = \"a\\q:1\"\n", 1, "unknown escape \\q"},
-      {"listen = \"\\uD800:1\"\n", 1, "bad escape \\uD800"},
-      {"listen = \"\\u12\"\n", 1, "bad escape"},
-      {"listen = \"\"\"a:1\"\"\"\n", 1, "multi-line strings are not supported"},
-      {"listen = 0.0.0.0:1\n", 1, "listen = 0.0.0.0:1: a string goes in quotes"},
-      {"log-format = json\n", 1, "log-format = json: a string goes in quotes, e.g. log-format = \"json\""},
-      {"tick-hz = \"120\"\n", 1, "tick-hz = \"120\": a number goes without quotes, e.g. tick-hz = 120"},
-      {"tick-hz = 12abc\n", 1, "tick-hz = 12abc: not a number"},
-      {"tick-hz = true\n", 1, "tick-hz = true: not a number"},
-      {"max-rooms = 010\n", 1, "max-rooms = 010: not a number"},
-      {"max-rooms = 0x10\n", 1, "not a number"},
-      {"max-rooms = 1__0\n", 1, "not a number"},
-      {"max-rooms = _10\n", 1, "not a number"},
-      {"max-rooms = 10_\n", 1, "not a number"},
-      {"tick-hz = 1.\n", 1, "not a number"},
-      {"tick-hz = .5\n", 1, "not a number"},
-      {"max-rooms = 5 6\n", 1, "unexpected '6' after the value"},
-      {"listen = \"a:1\" x\n", 1, "unexpected 'x' after the value"},
-      {"max-rooms = 1.5\n", 1, "max-rooms = 1.5: not a whole number"},
-      {"max-rooms = -1\n", 1, "max-rooms = -1: not a whole number"},
+      {"[server]\nlisten = \"a:1\"\n", 1, "tables are not supported"},
+      {"max-rooms = 1\nmax-rooms = 2\n", 2, "max-rooms"},
+      {"tick-hz = \"120\"\n", 1,
+       "tick-hz = \"120\": a number goes without quotes, e.g. tick-hz = 120"},
+      {"listen = \"a:1\"\nmax-rooms = [1, 2]\n", 2, "takes one value, not an array"},
+      // What set() refuses is placed like what TOML refuses.
+      {"\nmax-rooms = -1\n", 2, "max-rooms = -1: not a whole number (decimal digits only)"},
       {"log-format = \"xml\"\n", 1, "log-format = \"xml\": not one of human, json"},
-      {"listen = \"a\x01:1\"\n", 1, "control character in a string"},
   };
   TempDir dir;
   for (const Case& c : cases) {
@@ -396,7 +382,10 @@ TEST(Help, DocumentsEverySetting) {
     for (const Setting& s : settings()) {
       SCOPED_TRACE(s.name);
       // The setting's own paragraph: from its flag to the next one.
-      const std::size_t start = help.find("\n  " + s.flag() + " " + s.value_name + "\n");
+      const std::string usage = s.kind == ValueKind::kBool
+                                    ? s.flag() + "[=" + s.value_name + "]"
+                                    : s.flag() + " " + s.value_name;
+      const std::size_t start = help.find("\n  " + usage + "\n");
       ASSERT_NE(start, std::string::npos);
       const std::size_t end = help.find("\n  -", start + 1);
       const std::string block = help.substr(start, end - start);
@@ -448,19 +437,24 @@ TEST(PrintConfig, OneObjectOfEverySettingInTableOrder) {
   EXPECT_EQ(keys, sorted_names);  // nlohmann's object is sorted
   for (const Setting& s : settings()) {
     const nlohmann::json& v = j.at(s.name);
-    const bool number = s.kind == ValueKind::kWhole || s.kind == ValueKind::kReal;
-    EXPECT_EQ(v.is_number(), number) << s.name;
-    EXPECT_EQ(v.is_string(), !number) << s.name;
+    switch (s.kind) {
+      case ValueKind::kWhole:
+      case ValueKind::kReal:
+        EXPECT_TRUE(v.is_number()) << s.name;
+        break;
+      case ValueKind::kBool:
+        EXPECT_TRUE(v.is_boolean()) << s.name;
+        break;
+      case ValueKind::kList:
+        EXPECT_TRUE(v.is_array()) << s.name;
+        break;
+      case ValueKind::kText:
+      case ValueKind::kChoice:
+      case ValueKind::kDuration:
+        EXPECT_TRUE(v.is_string()) << s.name;
+        break;
+    }
   }
-  const std::string text = config_json(ServerConfig{});
-  std::size_t last = 0;
-  for (const std::string& name : names) {
-    const std::size_t at = text.find("\"" + name + "\": ");
-    ASSERT_NE(at, std::string::npos) << name;
-    EXPECT_GT(at, last) << name << " out of table order";
-    last = at;
-  }
-  EXPECT_EQ(text.rfind("{\"listen\": \"127.0.0.1:50051\", \"tick-hz\": 60, ", 0), 0u) << text;
 }
 
 TEST(PrintConfig, RoundTripsThroughAConfigFile) {

@@ -1,150 +1,278 @@
-// The settings table against config::ServerConfig: names, examples, and the
-// bounds --help states against the bounds validate() enforces.
+// parse_config_text: the config file's TOML, read with toml++, into the
+// text each setting's set() reads; its errors, with their lines; and that
+// no input, however broken, gets it to throw, crash or hang.
 #include "server/rotsyncd/settings.h"
 
 #include <gtest/gtest.h>
 
-#include <charconv>
-#include <cmath>
-#include <limits>
-#include <set>
+#include <cstdint>
+#include <map>
+#include <random>
 #include <string>
+#include <vector>
 
 #include "tests/server/rotsyncd/test_support.h"
 
 namespace rotsync::rotsyncd {
 namespace {
 
-using config::ServerConfig;
+using testing::toml_line;
 
-// Empty when `text` is accepted for `s` (read and validated); otherwise why not.
-std::string verdict(const Setting& s, const std::string& text) {
-  ServerConfig c;
-  if (!s.set(c, text)) return "not read";
-  const absl::Status status = c.validate();
-  if (status.ok()) return "";
-  const std::string message(status.message());
-  // A rejection must be about this setting, not a side effect on another.
-  EXPECT_EQ(message.rfind(s.flag() + " ", 0), 0u) << s.name << "=" << text << ": " << message;
-  return message;
+constexpr std::string_view kOrigin = "config file f.toml";
+
+// name -> text, expecting the text to be read.
+std::map<std::string, std::string> read_ok(std::string_view text) {
+  const absl::StatusOr<std::vector<FileValue>> r = parse_config_text(text, kOrigin);
+  EXPECT_TRUE(r.ok()) << r.status().message();
+  std::map<std::string, std::string> out;
+  if (!r.ok()) return out;
+  for (const FileValue& v : *r) out[v.setting->name] = v.text;
+  return out;
 }
 
-std::string real_text(double d) {
-  char buf[64];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, d);
-  EXPECT_EQ(ec, std::errc());
-  return std::string(buf, end);
+// The error message, expecting one.
+std::string read_error(std::string_view text) {
+  const absl::StatusOr<std::vector<FileValue>> r = parse_config_text(text, kOrigin);
+  EXPECT_FALSE(r.ok()) << text;
+  if (r.ok()) return "";
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+  const std::string m(r.status().message());
+  EXPECT_EQ(m.find('\n'), std::string::npos) << "one line: " << m;
+  return m;
 }
 
-std::string whole_text(double d) { return std::to_string(static_cast<long long>(d)); }
+#define EXPECT_CONTAINS(haystack, needle) \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
 
-TEST(SettingsTable, NamesAreUniqueAndWellFormed) {
-  std::set<std::string> names;
-  std::set<std::string> envs;
-  for (const Setting& s : settings()) {
-    EXPECT_TRUE(names.insert(s.name).second) << s.name;
-    EXPECT_TRUE(envs.insert(s.env()).second) << s.env();
-    for (const char c : s.name) {
-      EXPECT_TRUE((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-') << s.name;
+TEST(ConfigText, EveryKind) {
+  const auto ok = read_ok(
+      "\xEF\xBB\xBF# rotsyncd\n"
+      "\n"
+      "   listen = \"0.0.0.0:50051\"   # everywhere\n"
+      "metrics-listen='127.0.0.1:9000'\r\n"
+      "\tmax-objects-per-room = 1_000_000\n"
+      "max-rooms = +20 # signed\n"
+      "max-streams = 0x10\n"
+      "tick-hz = 1.25e2\n"
+      "log-level = \"\\u0064ebug\"\n"
+      "log-format = 'json'\n"
+      "\"demo-room\" = \"\"\"de\n"
+      "mo\"\"\"\n"
+      "max-queued-frames = 16\n"
+      "   # the end\n");
+  const std::map<std::string, std::string> expected = {
+      {"listen", "0.0.0.0:50051"},
+      {"metrics-listen", "127.0.0.1:9000"},
+      {"max-objects-per-room", "1000000"},
+      {"max-rooms", "20"},
+      {"max-streams", "16"},
+      {"tick-hz", "125"},
+      {"log-level", "debug"},
+      {"log-format", "json"},
+      {"demo-room", "de\nmo"},
+      {"max-queued-frames", "16"},
+  };
+  EXPECT_EQ(ok, expected);
+}
+
+TEST(ConfigText, ValuesInFileOrderWithLines) {
+  const auto r = parse_config_text("tick-hz = 5\n\nlisten = \"a:1\"\nmetrics-listen = ''\n",
+                                   kOrigin);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->size(), 3u);
+  EXPECT_EQ((*r)[0].setting->name, "tick-hz");
+  EXPECT_EQ((*r)[0].line, 1);
+  EXPECT_EQ((*r)[0].as_written, "tick-hz = 5");
+  EXPECT_EQ((*r)[1].setting->name, "listen");
+  EXPECT_EQ((*r)[1].line, 3);
+  EXPECT_EQ((*r)[1].as_written, "listen = \"a:1\"");
+  EXPECT_EQ((*r)[2].text, "");
+  EXPECT_EQ((*r)[2].line, 4);
+  EXPECT_TRUE(read_ok("").empty());
+  EXPECT_TRUE(read_ok("# nothing\n\n").empty());
+}
+
+// Every row's example, written as TOML by hand (test_support), reads back
+// as the example.
+TEST(ConfigText, EveryExampleReadsBack) {
+  for (const config::Setting& s : config::settings()) {
+    const auto v = read_ok(toml_line(s, s.example) + "\n");
+    EXPECT_EQ(v.at(s.name), s.example) << s.name;
+    EXPECT_EQ(config_file_line(s, s.example), toml_line(s, s.example));
+  }
+}
+
+TEST(ConfigText, ErrorsNameTheLine) {
+  struct Case {
+    std::string text;
+    int line;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"# x\n\ntick_hz = 60\n", 3, "unknown key tick_hz (did you mean tick-hz?)"},
+      {"frobnicate = 1\n", 1, "unknown key frobnicate"},
+      {"\"odd key\" = 1\n", 1, "unknown key \"odd key\""},
+      {"\"a\\nb\" = 1\n", 1, "unknown key \"a\\nb\""},
+      {"[server]\nlisten = \"a:1\"\n", 1, "tables are not supported"},
+      {"max-rooms = 1\nserver.listen = \"a:1\"\n", 2, "tables are not supported"},
+      {"listen = { host = \"a\" }\n", 1, "tables are not supported"},
+      {"[[listen]]\n", 1, "tables are not supported"},
+      {"max-rooms = [1, 2]\n", 1,
+       "max-rooms = [1, 2]: max-rooms takes one value, not an array (arrays are for lists)"},
+      {"max-rooms = 1\nmax-rooms = 2\n", 2, "cannot redefine existing integer 'max-rooms'"},
+      {"max-rooms =\n", 1, ""},
+      {"max-rooms 5\n", 1, ""},
+      {"listen = \"a:1\n", 1, ""},
+      {"listen = \"a\\q:1\"\n", 1, "escape"},
+      {"listen = 0.0.0.0:1\n", 1,
+       "(a string goes in quotes, e.g. listen = \"0.0.0.0:1\")"},
+      {"log-format = json  # x\n", 1,
+       "(a string goes in quotes, e.g. log-format = \"json\")"},
+      {"log-format = 5\n", 1,
+       "log-format = 5: a string goes in quotes, e.g. log-format = \"5\""},
+      {"tick-hz = \"120\"\n", 1,
+       "tick-hz = \"120\": a number goes without quotes, e.g. tick-hz = 120"},
+      {"tick-hz = \"fast\"\n", 1,
+       "tick-hz = \"fast\": a number goes without quotes, e.g. tick-hz = 120"},
+      {"tick-hz = true\n", 1, "tick-hz = true: not a number"},
+      {"max-rooms = 1.5\n", 1, "max-rooms = 1.5: not a whole number"},
+      {"max-rooms = 010\n", 1, "leading zero"},
+      {"max-rooms = 99999999999999999999\n", 1, "not representable in 64 bits"},
+      {"listen = 1979-05-27\n", 1, "listen = a date or time: a string goes in quotes"},
+      {"listen = \"a\x01:1\"\n", 1, "control characters"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.text);
+    const std::string m = read_error(c.text);
+    const std::string prefix = std::string(kOrigin) + " line " + std::to_string(c.line) + ": ";
+    EXPECT_EQ(m.rfind(prefix, 0), 0u) << m;
+    EXPECT_CONTAINS(m, c.message);
+  }
+}
+
+TEST(ConfigText, TheFirstErrorInTheFileIsReported) {
+  // toml++ keeps keys sorted: zeta before alpha in the file, zeta reported.
+  EXPECT_EQ(read_error("zeta = 1\nalpha = 2\n"),
+            std::string(kOrigin) + " line 1: unknown key zeta");
+}
+
+// Inputs a fuzzer finds first: each is an error (or read), never a throw,
+// a crash or a hang. toml++ itself refuses NULs outside strings, integers
+// beyond 64 bits and arrays nested beyond 256; deep dotted keys, invalid
+// UTF-8 and non-ASCII text outside strings are refused before it sees them
+// (the first would overflow the stack as toml++ builds and frees the nested
+// tables, the last reach undefined behaviour in it).
+TEST(ConfigText, HostileInputs) {
+  std::string deep_dots;
+  for (int i = 0; i < 100'000; ++i) deep_dots += "a.";
+  deep_dots += "a = 1\n";
+  EXPECT_CONTAINS(read_error(deep_dots), "line 1: more than 256 dots on one line");
+  std::string deep_inline = "listen = { ";
+  for (int i = 0; i < 100'000; ++i) deep_inline += "a.";
+  deep_inline += "a = 1 }\n";
+  EXPECT_CONTAINS(read_error("\n" + deep_inline), "line 2: more than 256 dots");
+  std::string deep_header = "[";
+  for (int i = 0; i < 100'000; ++i) deep_header += "a.";
+  deep_header += "a]\n";
+  EXPECT_CONTAINS(read_error("\n" + deep_header), "line 2: more than 256 dots");
+  // Inputs that break toml++'s assumptions (an abort, with assert()).
+  EXPECT_CONTAINS(read_error("[\x02]\n"), "line 1: ");
+  EXPECT_CONTAINS(read_error("max-rooms = [1, }\n"), "line 1: ");
+  EXPECT_CONTAINS(read_error("  [[x]]\n"), "line 1: tables are not supported");
+  // A line of a multi-line array may start with "[": an element, not a header.
+  EXPECT_CONTAINS(read_error("max-rooms = [\n  [1],\n]\n"), "takes one value, not an array");
+  // 256 dots is allowed through to toml++ (and refused as a table).
+  std::string dots_256;
+  for (int i = 0; i < 256; ++i) dots_256 += "a.";
+  EXPECT_CONTAINS(read_error(dots_256 + "a = 1\n"), "tables are not supported");
+
+  EXPECT_CONTAINS(read_error("max-rooms = " + std::string(100'000, '[')), "nested");
+  EXPECT_CONTAINS(read_error("listen = " + std::string(100'000, '{')), "line 1: ");
+  EXPECT_CONTAINS(read_error("listen = \"\xff\xfe\"\n"), "invalid UTF-8");
+  EXPECT_CONTAINS(read_error(std::string("listen = \"a\0b\"\n", 15)), "line 1: ");
+  EXPECT_CONTAINS(read_error(std::string("\0", 1)), "line 1: ");
+  EXPECT_CONTAINS(read_error("tick-hz = 1e999\n"), "line 1: ");
+  EXPECT_CONTAINS(read_error("max-rooms = -99999999999999999999\n"), "line 1: ");
+  EXPECT_CONTAINS(read_error(std::string(1 << 20, 'x')), "line 1: ");
+  EXPECT_CONTAINS(read_error(std::string(100'000, '\n') + "x"), "line 100001: ");
+  // toml++ 3.3 tests text for whitespace with a function that reaches
+  // undefined behaviour for many non-ASCII code points (é, U+FE7F;
+  // marzer/tomlplusplus#190): it is given ASCII only. Outside strings and
+  // comments non-ASCII text is refused (as TOML does), and invalid UTF-8 too.
+  EXPECT_EQ(read_error("\xef\xb9\xbf"),
+            std::string(kOrigin) + " line 1: a non-ASCII character outside a string or comment");
+  EXPECT_CONTAINS(read_error("max-rooms = 1\n\xc3\xa9 = 1\n"), "line 2: a non-ASCII character");
+  EXPECT_CONTAINS(read_error("max-rooms = 1 \xcc\xaa\n"), "line 1: a non-ASCII character");
+  EXPECT_CONTAINS(read_error("demo-room = \"\\\xc2\xa7\"\n"), "line 1: an unknown escape");
+  EXPECT_CONTAINS(read_error("demo-room = \"\"\"\\\xc2\xa7\"\"\"\n"), "an unknown escape");
+  for (const char* bad : {"\xc3", "\xc0\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80", "\xff"}) {
+    EXPECT_EQ(read_error("\n# " + std::string(bad) + "\n"),
+              std::string(kOrigin) + " line 2: invalid UTF-8")
+        << bad;
+    EXPECT_CONTAINS(read_error("demo-room = \"" + std::string(bad) + "\"\n"), "invalid UTF-8");
+  }
+  // In strings and comments it reads as TOML has it, in every kind of string.
+  EXPECT_EQ(read_ok("# caf\xc3\xa9\ndemo-room = \"caf\xc3\xa9\" # \xef\xb9\xbf\n").at("demo-room"),
+            "caf\xc3\xa9");
+  EXPECT_EQ(read_ok("demo-room = 'caf\xc3\xa9 \\ \"q\"'\n").at("demo-room"),
+            "caf\xc3\xa9 \\ \"q\"");
+  EXPECT_EQ(read_ok("demo-room = '''\n\xc2\xa7\\n\"\"\"x'''\n").at("demo-room"),
+            "\xc2\xa7\\n\"\"\"x");
+  EXPECT_EQ(read_ok("demo-room = ''''\xf0\x9f\x99\x82'''''\n").at("demo-room"),
+            "'\xf0\x9f\x99\x82''");
+  EXPECT_EQ(read_ok("demo-room = \"\"\"\\\n\xc2\xa7\"\"\"\n").at("demo-room"), "\xc2\xa7");
+  EXPECT_EQ(read_ok("demo-room = \"\"\"a\\\n   b\xc2\xa7\"\"\"\n").at("demo-room"), "ab\xc2\xa7");
+  EXPECT_EQ(read_ok("demo-room = \"\"\"\"\xc2\xa7\"\"\"\"\"\n").at("demo-room"), "\"\xc2\xa7\"\"");
+  EXPECT_EQ(read_ok("demo-room = \"\\\"\xc3\xa9\\\\\"\n").at("demo-room"), "\"\xc3\xa9\\");
+  EXPECT_EQ(read_ok("'demo-room' = 'x'\n").at("demo-room"), "x");
+  EXPECT_CONTAINS(read_error("\"caf\xc3\xa9\".x = 1\n"), "tables are not supported");
+  EXPECT_CONTAINS(read_error("listen = 'a\nb'\n"), "line 1: ");
+  // Lines stay where they were.
+  EXPECT_CONTAINS(read_error("demo-room = '''\n\xc3\xa9\n'''\nmax-rooms = \"\xc3\xa9\"\n"),
+                  "line 4: max-rooms = \"\xc3\xa9\": a number goes without quotes");
+  // A string's \u0000 is valid TOML: read, and left to the setting.
+  EXPECT_EQ(read_ok("listen = \"a\\u0000b:1\"\n").at("listen"), std::string("a\0b:1", 5));
+}
+
+// Mutations of a valid file (bytes flipped, inserted, dropped): whatever
+// comes out, an error of one line or values, and no exception.
+TEST(ConfigText, MutatedFilesNeverThrow) {
+  std::string base;
+  for (const config::Setting& s : config::settings()) base += toml_line(s, s.example) + "\n";
+  std::mt19937 random(20240611);  // fixed: the same inputs every run
+  const std::string alphabet = "[]{}=\"'.,#\\\n\t 0aZ_-+:\x00\xff\xc3\xa9";
+  int errors = 0;
+  for (int round = 0; round < 2000; ++round) {
+    std::string text = base;
+    const int edits = 1 + static_cast<int>(random() % 8);
+    for (int e = 0; e < edits && !text.empty(); ++e) {
+      const std::size_t at = random() % text.size();
+      const char c = alphabet[random() % alphabet.size()];
+      switch (random() % 3) {
+        case 0: text[at] = c; break;
+        case 1: text.insert(text.begin() + static_cast<std::ptrdiff_t>(at), c); break;
+        default: text.erase(at, 1 + random() % 16); break;
+      }
     }
-    // The words the command line and the environment keep for themselves.
-    EXPECT_NE(s.name, "config");
-    EXPECT_NE(s.name, "help");
-    EXPECT_NE(s.name, "print-config");
-    EXPECT_FALSE(s.group.empty() || s.value_name.empty() || s.help.empty() ||
-                 s.bounds.empty())
-        << s.name;
-    ASSERT_NE(s.set, nullptr) << s.name;
-    ASSERT_NE(s.get, nullptr) << s.name;
-    EXPECT_EQ(find_setting(s.name), &s);
-  }
-  EXPECT_EQ(find_setting("no-such-setting"), nullptr);
-  EXPECT_EQ(find_setting("tick_hz"), nullptr);
-}
-
-TEST(SettingsTable, FlagAndEnvironmentNames) {
-  const Setting* s = find_setting("max-objects-per-room");
-  ASSERT_NE(s, nullptr);
-  EXPECT_EQ(s->flag(), "--max-objects-per-room");
-  EXPECT_EQ(s->env(), "ROTSYNC_MAX_OBJECTS_PER_ROOM");
-}
-
-TEST(SettingsTable, EveryServerConfigFieldHasARow) {
-  // One row per field: if a field is added without a row, this count (kept
-  // next to ServerConfig's field list by hand) is the reminder.
-  EXPECT_EQ(settings().size(), 16u);
-}
-
-TEST(SettingsTable, DefaultsAndExamplesAreValidAndDiffer) {
-  EXPECT_TRUE(ServerConfig{}.validate().ok());
-  for (const Setting& s : settings()) {
-    const std::string def = s.get(ServerConfig{});
-    EXPECT_NE(s.example, def) << s.name << ": the example must differ from the default";
-    EXPECT_EQ(verdict(s, s.example), "") << s.name;
-    EXPECT_EQ(verdict(s, def), "") << s.name;  // get() output reads back
-    ServerConfig c;
-    ASSERT_TRUE(s.set(c, s.example));
-    EXPECT_EQ(s.get(c), s.example) << s.name << ": example is not in get()'s form";
-  }
-}
-
-TEST(SettingsTable, NumericBoundsAreWhatValidateAccepts) {
-  int numeric = 0;
-  for (const Setting& s : settings()) {
-    if (s.kind == ValueKind::kWhole) {
-      ++numeric;
-      EXPECT_EQ(verdict(s, whole_text(s.min)), "") << s.name << " min";
-      EXPECT_EQ(verdict(s, whole_text(s.max)), "") << s.name << " max";
-      EXPECT_NE(verdict(s, whole_text(s.min - 1)), "") << s.name << " min-1";
-      EXPECT_NE(verdict(s, whole_text(s.max + 1)), "") << s.name << " max+1";
-      EXPECT_NE(s.bounds.find(whole_text(s.min)), std::string::npos) << s.bounds;
-      EXPECT_NE(s.bounds.find(whole_text(s.max)), std::string::npos) << s.bounds;
-    } else if (s.kind == ValueKind::kReal) {
-      ++numeric;
-      const double inf = std::numeric_limits<double>::infinity();
-      EXPECT_EQ(verdict(s, real_text(s.min)), "") << s.name << " min";
-      EXPECT_EQ(verdict(s, real_text(s.max)), "") << s.name << " max";
-      EXPECT_NE(verdict(s, real_text(std::nextafter(s.min, -inf))), "") << s.name;
-      EXPECT_NE(verdict(s, real_text(std::nextafter(s.max, inf))), "") << s.name;
-      EXPECT_NE(verdict(s, "nan"), "") << s.name;
-      EXPECT_NE(verdict(s, "inf"), "") << s.name;
-      EXPECT_NE(s.bounds.find(real_text(s.min)), std::string::npos) << s.bounds;
-      EXPECT_NE(s.bounds.find(real_text(s.max)), std::string::npos) << s.bounds;
+    absl::StatusOr<std::vector<FileValue>> r;
+    ASSERT_NO_THROW(r = parse_config_text(text, kOrigin)) << text;
+    if (!r.ok()) {
+      ++errors;
+      const std::string m(r.status().message());
+      ASSERT_EQ(m.rfind(std::string(kOrigin), 0), 0u) << m;
+      ASSERT_EQ(m.find('\n'), std::string::npos) << m;
     } else {
-      EXPECT_EQ(s.min, 0) << s.name;
-      EXPECT_EQ(s.max, 0) << s.name;
+      for (const FileValue& v : *r) ASSERT_NE(v.setting, nullptr);
     }
   }
-  EXPECT_GE(numeric, 10);
+  EXPECT_GT(errors, 100);  // the mutations do break files
 }
 
-TEST(SettingsTable, WholeNumbersArePlainDecimal) {
-  const Setting* s = find_setting("max-rooms");
-  ASSERT_NE(s, nullptr);
-  for (const char* bad : {"", "-1", "+5", " 5", "5 ", "0x10", "1e3", "1.0", "5k",
-                          "99999999999999999999"}) {
-    ServerConfig c;
-    EXPECT_FALSE(s->set(c, bad)) << "'" << bad << "'";
-  }
-  ServerConfig c;
-  EXPECT_TRUE(s->set(c, "010"));  // decimal, not octal
-  EXPECT_EQ(c.max_rooms, 10u);
-}
-
-TEST(SettingsTable, ChoicesAndText) {
-  const Setting* format = find_setting("log-format");
-  ASSERT_NE(format, nullptr);
-  ServerConfig c;
-  EXPECT_TRUE(format->set(c, "json"));
-  EXPECT_EQ(c.log_format, config::LogFormat::kJson);
-  EXPECT_TRUE(format->set(c, "human"));
-  EXPECT_EQ(c.log_format, config::LogFormat::kHuman);
-  EXPECT_FALSE(format->set(c, "JSON"));
-  EXPECT_FALSE(format->set(c, ""));
-  for (const char* level : {"trace", "debug", "info", "warn", "error", "critical", "off"}) {
-    EXPECT_EQ(verdict(*find_setting("log-level"), level), "") << level;
-  }
-  EXPECT_NE(verdict(*find_setting("log-level"), "warning"), "");
+TEST(ConfigText, DidYouMean) {
+  EXPECT_EQ(did_you_mean("tick_hz", "--"), " (did you mean --tick-hz?)");
+  EXPECT_EQ(did_you_mean("TICK_HZ", ""), " (did you mean tick-hz?)");
+  EXPECT_EQ(did_you_mean("--Max-Rooms", ""), " (did you mean max-rooms?)");
+  EXPECT_EQ(did_you_mean("frobnicate", "--"), "");
 }
 
 }  // namespace

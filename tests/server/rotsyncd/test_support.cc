@@ -73,20 +73,41 @@ std::string toml_quoted(const std::string& text) {
 }
 
 std::string toml_line(const Setting& setting, const std::string& value) {
-  const bool number = setting.kind == ValueKind::kWhole || setting.kind == ValueKind::kReal;
-  return setting.name + " = " + (number ? value : toml_quoted(value));
+  switch (setting.kind) {
+    case ValueKind::kWhole:
+    case ValueKind::kReal:
+    case ValueKind::kBool:
+      return setting.name + " = " + value;
+    case ValueKind::kList: {
+      std::string array = "[";
+      std::size_t start = 0;
+      while (!value.empty()) {
+        const std::size_t comma = value.find(',', start);
+        if (start > 0) array += ", ";
+        array += toml_quoted(value.substr(start, comma - start));
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+      }
+      return setting.name + " = " + array + "]";
+    }
+    case ValueKind::kText:
+    case ValueKind::kChoice:
+    case ValueKind::kDuration:
+      break;
+  }
+  return setting.name + " = " + toml_quoted(value);
 }
 
 std::map<std::string, std::string> values_of(const config::ServerConfig& config) {
   std::map<std::string, std::string> v;
-  for (const Setting& s : settings()) v[s.name] = s.get(config);
+  for (const Setting& s : config::settings()) v[s.name] = s.get(config);
   return v;
 }
 
 config::ServerConfig example_config() {
   config::ServerConfig c;
-  for (const Setting& s : settings()) {
-    if (!s.set(c, s.example)) throw std::logic_error("bad example for " + s.name);
+  for (const Setting& s : config::settings()) {
+    if (!s.set(c, s.example).empty()) throw std::logic_error("bad example for " + s.name);
   }
   return c;
 }

@@ -8,10 +8,13 @@
 #include <string>
 #include <vector>
 
+#include "server/config/settings_table.h"
 #include "server/rotsyncd/flags.h"
-#include "server/rotsyncd/settings.h"
 
 namespace rotsync::rotsyncd::testing {
+
+using config::Setting;
+using config::ValueKind;
 
 using Env = std::map<std::string, std::string>;
 
@@ -46,7 +49,8 @@ class TempDir {
 // from the code under test, so the parser is checked against TOML itself).
 std::string toml_quoted(const std::string& text);
 
-// "name = value" for `setting`: numbers bare, everything else quoted.
+// "name = value" for `setting`: numbers and booleans bare, lists as arrays
+// of strings, everything else quoted.
 std::string toml_line(const Setting& setting, const std::string& value);
 
 // Every setting's value in `config`, as text, keyed by name.
