@@ -166,6 +166,28 @@ Setting choice(About about, Enum ServerConfig::*field,
   return s;
 }
 
+Setting boolean(About about, bool ServerConfig::*field) {
+  Setting s = from(std::move(about), ValueKind::kBool);
+  s.bounds = "true or false (the flag alone: true)";
+  s.set = [field](ServerConfig& c, std::string_view t) { return read_bool(t, c.*field); };
+  s.get = [field](const ServerConfig& c) { return bool_text(c.*field); };
+  s.check = [](const ServerConfig&) { return std::string(); };
+  return s;
+}
+
+Setting list(About about, std::vector<std::string> ServerConfig::*field) {
+  Setting s = from(std::move(about), ValueKind::kList);
+  s.bounds = "entries separated by commas (in the config file, an array of strings); "
+             "empty: none";
+  s.set = [field](ServerConfig& c, std::string_view t) { return read_list(t, c.*field); };
+  s.get = [field](const ServerConfig& c) { return list_text(c.*field); };
+  s.check = [field, flag = s.flag()](const ServerConfig& c) {
+    const std::string problem = list_problem(c.*field);
+    return problem.empty() ? problem : flag + " " + problem;
+  };
+  return s;
+}
+
 std::vector<Setting> make_table() {
   using C = ServerConfig;
   using std::chrono::hours;
@@ -176,8 +198,9 @@ std::vector<Setting> make_table() {
 
   // --- Server ----------------------------------------------------------------
   add(text({"listen", "Server", "HOST:PORT",
-            "gRPC listen address (0.0.0.0:50051 to listen beyond this machine).",
-            "0.0.0.0:50051"},
+            "gRPC listen address. Beyond loopback (0.0.0.0:50051, every interface) only "
+            "with authentication configured (--auth-keys, --tls-client-auth) or --insecure.",
+            "[::1]:50051"},
            &C::listen, "host:port; port 0 to 65535, IPv6 hosts in brackets",
            [](const C& c) { return host_port_problem(c.listen, "--listen", false); }));
   add(real({"tick-hz", "Server", "HZ", "Default tick rate of new rooms.", "120"}, &C::tick_hz,
@@ -225,6 +248,75 @@ std::vector<Setting> make_table() {
              return std::string();
            }));
 
+  // --- Authentication -----------------------------------------------------------
+  add(text({"auth-keys", "Authentication", "FILE",
+            "A JWK Set file of the keys bearer tokens are verified with; calls must then "
+            "carry a valid token (authorization: Bearer ...). Empty: tokens off.",
+            "/etc/rotsync/keys.jwks"},
+           &C::auth_keys, "a file path; or empty"));
+  add(text({"auth-audience", "Authentication", "AUD",
+            "The audience (aud) a token must carry.", "game-eu"},
+           &C::auth_audience, "1 to 128 bytes", [](const C& c) {
+             if (!c.auth_audience.empty() && c.auth_audience.size() <= 128) return std::string();
+             return "--auth-audience is " + quoted(c.auth_audience) +
+                    "; it must be 1 to 128 bytes";
+           }));
+  add(list({"auth-issuers", "Authentication", "LIST",
+            "Issuers (iss) whose tokens are accepted; empty: any issuer.",
+            "https://auth.example.com,https://login.example.org"},
+           &C::auth_issuers));
+  add(duration({"auth-leeway", "Authentication", "DURATION",
+                "Clock skew allowed when checking a token's exp, nbf and iat.", "1m"},
+               &C::auth_leeway, seconds(0), minutes(5)));
+  add(duration({"auth-max-ttl", "Authentication", "DURATION",
+                "Longest token lifetime (exp - iat) accepted.", "1h"},
+               &C::auth_max_ttl, seconds(1), hours(24 * 30)));
+  add(whole({"auth-cache-size", "Authentication", "N",
+             "Verified tokens remembered, so a token is verified once, not per call; 0: "
+             "verify every call.",
+             "500"},
+            &C::auth_cache_size, 0, 1'000'000));
+  add(duration({"auth-reload-interval", "Authentication", "DURATION",
+                "How often the key file is checked for changes (it is also re-read on "
+                "SIGHUP).",
+                "500ms"},
+               &C::auth_reload_interval, milliseconds(0), hours(1), "only on SIGHUP"));
+  add(list({"auth-backend-principals", "Authentication", "LIST",
+            "Client certificates whose SAN entry or CN is listed are backends (needs "
+            "--tls-client-auth request or require).",
+            "matchmaker,replay.internal"},
+           &C::auth_backend_principals));
+
+  // --- TLS --------------------------------------------------------------------
+  add(text({"tls-cert", "TLS", "FILE",
+            "PEM certificate chain; with --tls-key, gRPC is served over TLS. Empty: "
+            "plaintext.",
+            "/etc/rotsync/server.pem"},
+           &C::tls_cert, "a file path; or empty"));
+  add(text({"tls-key", "TLS", "FILE", "PEM private key of --tls-cert.",
+            "/etc/rotsync/server.key"},
+           &C::tls_key, "a file path; or empty"));
+  add(text({"tls-client-ca", "TLS", "FILE",
+            "PEM certificates of the CAs that sign client certificates.",
+            "/etc/rotsync/clients.pem"},
+           &C::tls_client_ca, "a file path; or empty"));
+  add(choice({"tls-client-auth", "TLS", "MODE",
+              "Client certificates: none asked for; request (checked when given, callers "
+              "without one are anonymous); require.",
+              "require"},
+             &C::tls_client_auth,
+             {{"none", TlsClientAuth::kNone},
+              {"request", TlsClientAuth::kRequest},
+              {"require", TlsClientAuth::kRequire}}));
+  add(duration({"tls-reload-interval", "TLS", "DURATION",
+                "How often the certificate and key files are re-read.", "5m"},
+               &C::tls_reload_interval, seconds(1), hours(1)));
+  add(boolean({"insecure", "TLS", "true|false",
+               "Allow --listen beyond loopback with no authentication configured: anyone "
+               "who can reach the port is served.",
+               "true"},
+              &C::insecure));
+
   // --- Limits -------------------------------------------------------------------
   add(whole({"max-rooms", "Limits", "N", "Rooms the server holds at once.", "50"},
             &C::max_rooms, 1, 1'000'000));
@@ -251,6 +343,83 @@ std::vector<Setting> make_table() {
              "this often, as a heartbeat; 0: every tick.",
              "250"},
             &C::idle_frame_interval_ms, 0, 3'600'000, "milliseconds"));
+  add(whole({"max-pending-commands", "Limits", "N",
+             "Commands a room queues for its next tick.", "2000000"},
+            &C::max_pending_commands, 1, 100'000'000));
+  add(whole({"max-pending-commands-per-principal", "Limits", "N",
+             "Of a room's queued commands, how many may come from one principal (at most "
+             "--max-pending-commands).",
+             "100000"},
+            &C::max_pending_commands_per_principal, 1, 100'000'000));
+
+  // --- Per-client limits ----------------------------------------------------------
+  // Per principal: a token's subject, a certificate's name, or all anonymous
+  // callers together.
+  add(real({"limit-rpcs-per-s", "Per-client limits", "RATE",
+            "Calls a principal may start per second, sustained (a token bucket refilled at "
+            "this rate).",
+            "250.5"},
+           &C::limit_rpcs_per_s, 0.001, 1e9, "per second"));
+  add(whole({"limit-rpc-burst", "Per-client limits", "N",
+             "Calls a principal may start at once: the size of that bucket.", "500"},
+            &C::limit_rpc_burst, 1, 1'000'000'000));
+  add(real({"limit-targets-per-s", "Per-client limits", "RATE",
+            "Targets a principal may set per second, sustained.", "50000"},
+           &C::limit_targets_per_s, 0.001, 1e9, "per second"));
+  add(whole({"limit-target-burst", "Per-client limits", "N",
+             "Targets a principal may set at once: the size of that bucket.", "100000"},
+            &C::limit_target_burst, 1, 1'000'000'000));
+  add(whole({"limit-streams", "Per-client limits", "N", "Open streams per principal.", "50"},
+            &C::limit_streams, 1, 1'000'000));
+  add(whole({"limit-rooms", "Per-client limits", "N",
+             "Rooms a principal has created and not deleted.", "10"},
+            &C::limit_rooms, 1, 1'000'000));
+  add(duration({"limit-stream-throttle", "Per-client limits", "DURATION",
+                "A stream held back by its target limit this long without a break ends "
+                "with RESOURCE_EXHAUSTED.",
+                "30s"},
+               &C::limit_stream_throttle, milliseconds(100), minutes(10)));
+
+  // --- HTTP/2 and connections -----------------------------------------------------
+  add(whole({"max-concurrent-streams", "HTTP/2 and connections", "N",
+             "Calls open at once on one connection (HTTP/2 SETTINGS_MAX_CONCURRENT_STREAMS).",
+             "100"},
+            &C::max_concurrent_streams, 1, 1'000'000));
+  add(duration({"keepalive-time", "HTTP/2 and connections", "DURATION",
+                "The server pings a connection idle this long.", "30s"},
+               &C::keepalive_time, seconds(1), hours(2)));
+  add(duration({"keepalive-timeout", "HTTP/2 and connections", "DURATION",
+                "And closes it if the ping is not answered in this time.", "5s"},
+               &C::keepalive_timeout, seconds(1), minutes(10)));
+  add(duration({"min-ping-interval", "HTTP/2 and connections", "DURATION",
+                "Client pings closer together than this without data are strikes.", "5s"},
+               &C::min_ping_interval, seconds(1), hours(1)));
+  add(whole({"max-ping-strikes", "HTTP/2 and connections", "N",
+             "Strikes before the connection is closed with GOAWAY ENHANCE_YOUR_CALM.", "5"},
+            &C::max_ping_strikes, 1, 100));
+  add(duration({"max-connection-idle", "HTTP/2 and connections", "DURATION",
+                "A connection with no call for this long is closed.", "15m"},
+               &C::max_connection_idle, milliseconds(0), hours(24), "off"));
+  add(duration({"max-connection-age", "HTTP/2 and connections", "DURATION",
+                "Connections are closed (GOAWAY) after this long, so that clients "
+                "reconnect and a load balancer can spread them again.",
+                "1h"},
+               &C::max_connection_age, milliseconds(0), hours(24 * 30), "off"));
+  add(duration({"max-connection-age-grace", "HTTP/2 and connections", "DURATION",
+                "Then calls still open on it get this long.", "30s"},
+               &C::max_connection_age_grace, milliseconds(0), hours(24), "calls run on"));
+  add(whole({"max-header-bytes", "HTTP/2 and connections", "BYTES",
+             "Largest request metadata (headers) accepted.", "8192"},
+            &C::max_header_bytes, 1024, 1'048'576, "bytes"));
+  add(duration({"handshake-timeout", "HTTP/2 and connections", "DURATION",
+                "A connection must finish its TLS and HTTP/2 handshake in this time "
+                "(against slow-loris clients).",
+                "3s"},
+               &C::handshake_timeout, milliseconds(100), minutes(5)));
+  add(whole({"memory-quota-mb", "HTTP/2 and connections", "MB",
+             "Memory gRPC's transports may use (its resource quota).", "512"},
+            &C::memory_quota_mb, 16, 1'048'576, "mebibytes"));
+
   // --- Logging ------------------------------------------------------------------
   add(text({"log-level", "Logging", "LEVEL", "Least severe log level written.", "debug"},
            &C::log_level, "one of trace, debug, info, warn, error, critical, off",

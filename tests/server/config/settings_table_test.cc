@@ -103,6 +103,8 @@ TEST(SettingsTable, FlagAndEnvironmentNames) {
   ASSERT_NE(s, nullptr);
   EXPECT_EQ(s->flag(), "--max-objects-per-room");
   EXPECT_EQ(s->env(), "ROTSYNC_MAX_OBJECTS_PER_ROOM");
+  EXPECT_EQ(find_setting("max-connection-age-grace")->env(),
+            "ROTSYNC_MAX_CONNECTION_AGE_GRACE");
 }
 
 // --help prints a group's heading once, where the group starts.
@@ -115,7 +117,8 @@ TEST(SettingsTable, EachGroupIsOneRun) {
     EXPECT_EQ(finished.count(s.group), 0u) << s.group << " again at " << s.name;
     current = s.group;
   }
-  for (const char* group : {"Server", "Limits", "Logging", "Metrics"}) {
+  for (const char* group : {"Server", "Authentication", "TLS", "Limits", "Per-client limits",
+                            "HTTP/2 and connections", "Logging", "Metrics"}) {
     bool found = false;
     for (const Setting& s : settings()) found = found || s.group == group;
     EXPECT_TRUE(found) << group;
@@ -138,7 +141,8 @@ TEST(SettingsTable, DefaultsAndExamplesAreValidAndDiffer) {
     EXPECT_EQ(s.get(back), def);
     ASSERT_EQ(s.set(examples, s.example), "");
   }
-  // All examples together: a valid configuration.
+  // All examples together: a valid configuration (TLS with client
+  // certificates, tokens, --insecure, a loopback listen address).
   const std::optional<ConfigError> error = examples.validate();
   EXPECT_FALSE(error.has_value()) << error->message;
 }
@@ -196,7 +200,7 @@ TEST(SettingsTable, NumericBoundsAreWhatValidateAccepts) {
       EXPECT_EQ(s.max, 0);
     }
   }
-  EXPECT_GE(numeric, 10);
+  EXPECT_GE(numeric, 30);
 }
 
 TEST(SettingsTable, ChoicesAreExactlyTheirWords) {
@@ -217,7 +221,37 @@ TEST(SettingsTable, ChoicesAreExactlyTheirWords) {
     }
     EXPECT_NE(verdict(s, ""), "");
   }
-  EXPECT_EQ(choices, 1);  // log-format
+  EXPECT_EQ(choices, 2);  // log-format, tls-client-auth
+}
+
+TEST(SettingsTable, BooleansAndLists) {
+  int booleans = 0;
+  int lists = 0;
+  for (const Setting& s : settings()) {
+    SCOPED_TRACE(s.name);
+    ServerConfig c;
+    if (s.kind == ValueKind::kBool) {
+      ++booleans;
+      for (const auto& [text, shown] : {std::pair{"true", "true"}, std::pair{"1", "true"},
+                                        std::pair{"false", "false"}, std::pair{"0", "false"}}) {
+        ASSERT_EQ(s.set(c, text), "") << text;
+        EXPECT_EQ(s.get(c), shown);
+      }
+      for (const char* bad : {"", "yes", "TRUE", "2", " true"}) {
+        EXPECT_NE(s.set(c, bad), "") << bad;
+      }
+    } else if (s.kind == ValueKind::kList) {
+      ++lists;
+      ASSERT_EQ(s.set(c, " a ,b"), "");
+      EXPECT_EQ(s.get(c), " a ,b");  // nothing trimmed
+      EXPECT_EQ(s.check(c), "");
+      ASSERT_EQ(s.set(c, ""), "");
+      EXPECT_EQ(s.get(c), "");
+      for (const char* bad : {",", "a,", ",a", "a,,b"}) EXPECT_NE(s.set(c, bad), "") << bad;
+    }
+  }
+  EXPECT_EQ(booleans, 1);  // insecure
+  EXPECT_EQ(lists, 2);     // auth-issuers, auth-backend-principals
 }
 
 TEST(SettingsTable, WholeNumbersArePlainDecimal) {
@@ -242,10 +276,39 @@ TEST(SettingsTable, ChoicesAndText) {
   EXPECT_EQ(format->set(c, "human"), "");
   EXPECT_EQ(c.log_format, LogFormat::kHuman);
   EXPECT_EQ(format->set(c, "JSON"), "not one of human, json");
+  const Setting* auth = find_setting("tls-client-auth");
+  ASSERT_NE(auth, nullptr);
+  EXPECT_EQ(auth->set(c, "request"), "");
+  EXPECT_EQ(c.tls_client_auth, TlsClientAuth::kRequest);
+  EXPECT_EQ(auth->set(c, "require"), "");
+  EXPECT_EQ(c.tls_client_auth, TlsClientAuth::kRequire);
   for (const char* level : {"trace", "debug", "info", "warn", "error", "critical", "off"}) {
     EXPECT_EQ(verdict(*find_setting("log-level"), level), "") << level;
   }
   EXPECT_NE(verdict(*find_setting("log-level"), "warning"), "");
+  EXPECT_EQ(verdict(*find_setting("auth-audience"), std::string(128, 'a')), "");
+  EXPECT_EQ(verdict(*find_setting("auth-audience"), std::string(129, 'a')),
+            "--auth-audience is '" + std::string(129, 'a') + "'; it must be 1 to 128 bytes");
+  EXPECT_NE(verdict(*find_setting("auth-audience"), ""), "");
+}
+
+TEST(SettingsTable, DurationsInTheirFieldsUnits) {
+  ServerConfig c;
+  EXPECT_EQ(find_setting("auth-max-ttl")->set(c, "2d"), "");
+  EXPECT_EQ(c.auth_max_ttl, std::chrono::hours(48));
+  EXPECT_EQ(find_setting("auth-max-ttl")->get(c), "2d");
+  EXPECT_EQ(find_setting("auth-leeway")->set(c, "1500ms"), "not a whole number of seconds");
+  EXPECT_EQ(find_setting("auth-leeway")->set(c, "2000ms"), "");
+  EXPECT_EQ(c.auth_leeway, std::chrono::seconds(2));
+  EXPECT_EQ(find_setting("auth-leeway")->get(ServerConfig{}), "30s");
+  EXPECT_EQ(find_setting("auth-max-ttl")->get(ServerConfig{}), "24h");
+  EXPECT_EQ(find_setting("keepalive-time")->get(ServerConfig{}), "1m");
+  EXPECT_EQ(find_setting("max-connection-idle")->get(ServerConfig{}), "0");
+  EXPECT_EQ(find_setting("limit-stream-throttle")->set(c, "1500ms"), "");
+  EXPECT_EQ(c.limit_stream_throttle, std::chrono::milliseconds(1500));
+  EXPECT_EQ(find_setting("limit-stream-throttle")->get(c), "1500ms");
+  EXPECT_EQ(find_setting("auth-leeway")->bounds, "from 0s to 5m");
+  EXPECT_EQ(find_setting("auth-reload-interval")->bounds, "from 0 to 1h; 0: only on SIGHUP");
 }
 
 }  // namespace

@@ -251,7 +251,8 @@ TEST(Argv, ValueForms) {
   EXPECT_EQ(ok_values(parse({"--metrics-listen="})).at("metrics-listen"), "");
   EXPECT_EQ(ok_values(parse({"--metrics-listen", ""})).at("metrics-listen"), "");
   EXPECT_EQ(ok_values(parse({"--tick-hz", "1.2e2"})).at("tick-hz"), "120");
-  EXPECT_EQ(ok_values(parse({"--listen=a=b:1"})).at("listen"), "a=b:1");  // the first = splits
+  EXPECT_EQ(ok_values(parse({"--listen=a=b:1", "--insecure"})).at("listen"),
+            "a=b:1");  // the first = splits
 }
 
 TEST(Argv, Errors) {
@@ -307,16 +308,20 @@ TEST(ConfigFile, ReadThroughTheFileRoute) {
   const std::string f = dir.write("rotsyncd.toml",
                                   "\xEF\xBB\xBF# rotsyncd\n"
                                   "listen = \"0.0.0.0:50051\"   # everywhere\n"
-                                  "metrics-listen = '127.0.0.1:9000'\r\n"
+                                  "insecure = true\r\n"
                                   "max-objects-per-room = 1_000_000\n"
                                   "tick-hz = 1.25e2\n"
-                                  "log-format = 'json'\n");
+                                  "log-format = 'json'\n"
+                                  "auth-leeway = \"90s\"\n"
+                                  "auth-issuers = [\"https://a.example\", \"https://b.example\"]\n");
   const Values v = ok_values(parse({"--config", f}));
   EXPECT_EQ(v.at("listen"), "0.0.0.0:50051");
-  EXPECT_EQ(v.at("metrics-listen"), "127.0.0.1:9000");
+  EXPECT_EQ(v.at("insecure"), "true");
   EXPECT_EQ(v.at("max-objects-per-room"), "1000000");
   EXPECT_EQ(v.at("tick-hz"), "125");
   EXPECT_EQ(v.at("log-format"), "json");
+  EXPECT_EQ(v.at("auth-leeway"), "90s");
+  EXPECT_EQ(v.at("auth-issuers"), "https://a.example,https://b.example");
 }
 
 TEST(ConfigFile, StringEscapes) {
@@ -324,10 +329,10 @@ TEST(ConfigFile, StringEscapes) {
   // listen keeps any text validate() accepts as a host, so it shows the
   // decoded string exactly.
   const std::string f = dir.write(
-      "e.toml", "listen = \"a\\\"b\\\\c\\td\\u00e9\\U0001D11E:1\"\n");
+      "e.toml", "insecure = true\nlisten = \"a\\\"b\\\\c\\td\\u00e9\\U0001D11E:1\"\n");
   EXPECT_EQ(ok_values(parse({"--config", f})).at("listen"),
             "a\"b\\c\td\xC3\xA9\xF0\x9D\x84\x9E:1");
-  const std::string lit = dir.write("l.toml", "listen = 'x\\y\\n\"z:1'\n");
+  const std::string lit = dir.write("l.toml", "insecure = true\nlisten = 'x\\y\\n\"z:1'\n");
   EXPECT_EQ(ok_values(parse({"--config", lit})).at("listen"), "x\\y\\n\"z:1");
 }
 
@@ -347,6 +352,7 @@ TEST(ConfigFile, ErrorsNameFileAndLine) {
       // What set() refuses is placed like what TOML refuses.
       {"\nmax-rooms = -1\n", 2, "max-rooms = -1: not a whole number (decimal digits only)"},
       {"log-format = \"xml\"\n", 1, "log-format = \"xml\": not one of human, json"},
+      {"auth-leeway = \"30\"\n", 1, "auth-leeway = \"30\": a duration needs a unit"},
   };
   TempDir dir;
   for (const Case& c : cases) {
@@ -455,6 +461,23 @@ TEST(PrintConfig, OneObjectOfEverySettingInTableOrder) {
         break;
     }
   }
+  const nlohmann::json e = printed(parse(
+      {"--print-config", "--auth-issuers=a,b", "--insecure", "--auth-leeway=90s"}));
+  EXPECT_EQ(e.at("auth-issuers"), nlohmann::json::array({"a", "b"}));
+  EXPECT_EQ(e.at("auth-backend-principals"), nlohmann::json::array());
+  EXPECT_EQ(e.at("insecure"), true);
+  EXPECT_EQ(e.at("auth-leeway"), "90s");
+  EXPECT_EQ(e.at("auth-max-ttl"), "24h");
+  EXPECT_EQ(e.at("max-connection-idle"), "0");
+  const std::string text = config_json(ServerConfig{});
+  std::size_t last = 0;
+  for (const std::string& name : names) {
+    const std::size_t at = text.find("\"" + name + "\": ");
+    ASSERT_NE(at, std::string::npos) << name;
+    EXPECT_GT(at, last) << name << " out of table order";
+    last = at;
+  }
+  EXPECT_EQ(text.rfind("{\"listen\": \"127.0.0.1:50051\", \"tick-hz\": 60, ", 0), 0u) << text;
 }
 
 TEST(PrintConfig, RoundTripsThroughAConfigFile) {
@@ -470,6 +493,8 @@ TEST(PrintConfig, RoundTripsThroughAConfigFile) {
   Values odd = all("default");
   odd["tick-hz"] = "59.94005994005994";
   odd["listen"] = "we\"ird\\host\t:1";
+  odd["insecure"] = "true";
+  odd["auth-issuers"] = "a\"b,c\\d, e ";
   std::vector<std::string> args = as_flags(odd);
   args.push_back("--print-config");
   const Outcome o = parse(args);
@@ -480,6 +505,99 @@ TEST(PrintConfig, RoundTripsThroughAConfigFile) {
 TEST(PrintConfig, ValidatesFirst) {
   EXPECT_CONTAINS(usage_error(parse({"--print-config", "--max-streams", "0"})),
                   "--max-streams is 0");
+}
+
+// --- the kinds by flag and environment ----------------------------------------
+
+TEST(Kinds, BooleanFlagAloneMeansTrue) {
+  EXPECT_EQ(ok_values(parse({"--insecure"})).at("insecure"), "true");
+  EXPECT_EQ(ok_values(parse({"--insecure=true"})).at("insecure"), "true");
+  EXPECT_EQ(ok_values(parse({"--insecure", "--insecure=false"})).at("insecure"), "false");
+  EXPECT_EQ(ok_values(parse({"--insecure", "--max-rooms", "5"})).at("max-rooms"), "5");
+  EXPECT_EQ(usage_error(parse({"--insecure", "false"})),
+            "rotsyncd: --insecure takes its value after =: --insecure=false\n");
+  EXPECT_EQ(usage_error(parse({"--insecure=yes"})),
+            "rotsyncd: --insecure=yes: not true or false (nor 1 or 0)\n");
+  for (const auto& [text, value] : std::map<std::string, std::string>{
+           {"true", "true"}, {"1", "true"}, {"false", "false"}, {"0", "false"}}) {
+    EXPECT_EQ(ok_values(parse({}, {{"ROTSYNC_INSECURE", text}})).at("insecure"), value) << text;
+  }
+  EXPECT_CONTAINS(usage_error(parse({}, {{"ROTSYNC_INSECURE", "on"}})), "ROTSYNC_INSECURE=on: ");
+  // The flag wins over the environment, as for every setting.
+  EXPECT_EQ(ok_values(parse({"--insecure"}, {{"ROTSYNC_INSECURE", "0"}})).at("insecure"), "true");
+}
+
+TEST(Kinds, Durations) {
+  EXPECT_EQ(ok_values(parse({"--auth-max-ttl", "7d"})).at("auth-max-ttl"), "7d");
+  EXPECT_EQ(ok_values(parse({"--keepalive-time=120000ms"})).at("keepalive-time"), "2m");
+  EXPECT_EQ(ok_values(parse({"--max-connection-age=0"})).at("max-connection-age"), "0");
+  EXPECT_EQ(ok_values(parse({}, {{"ROTSYNC_HANDSHAKE_TIMEOUT", "250ms"}}))
+                .at("handshake-timeout"),
+            "250ms");
+  EXPECT_EQ(usage_error(parse({"--auth-leeway=30"})),
+            "rotsyncd: --auth-leeway=30: a duration needs a unit (ms, s, m, h or d), e.g. "
+            "30s\n");
+  EXPECT_EQ(usage_error(parse({"--keepalive-time=0"})),
+            "rotsyncd: --keepalive-time=0: a duration needs a unit (ms, s, m, h or d), e.g. "
+            "0s\n");
+  EXPECT_EQ(usage_error(parse({"--tls-reload-interval=2500ms"})),
+            "rotsyncd: --tls-reload-interval=2500ms: not a whole number of seconds\n");
+  EXPECT_EQ(usage_error(parse({"--auth-max-ttl=31d"})),
+            "rotsyncd: --auth-max-ttl is 31d; it must be from 1s to 30d (set by "
+            "--auth-max-ttl=31d)\n");
+}
+
+TEST(Kinds, Lists) {
+  EXPECT_EQ(ok_values(parse({"--auth-issuers", "a,b"})).at("auth-issuers"), "a,b");
+  EXPECT_EQ(ok_values(parse({"--auth-issuers="})).at("auth-issuers"), "");
+  EXPECT_EQ(ok_values(parse({}, {{"ROTSYNC_AUTH_ISSUERS", "x, y"}})).at("auth-issuers"),
+            "x, y");
+  EXPECT_CONTAINS(usage_error(parse({"--auth-issuers=a,,b"})),
+                  "rotsyncd: --auth-issuers=a,,b: an empty entry");
+  EXPECT_CONTAINS(usage_error(parse({}, {{"ROTSYNC_AUTH_ISSUERS", "a,"}})),
+                  "rotsyncd: ROTSYNC_AUTH_ISSUERS=a,: an empty entry");
+}
+
+// --- checks between settings, and where their settings came from -------------------
+
+TEST(CrossChecks, NameWhereEachSettingCameFrom) {
+  EXPECT_EQ(usage_error(parse({"--tls-cert", "server.pem"})),
+            "rotsyncd: --tls-cert needs --tls-key (the certificate's private key) (set by "
+            "--tls-cert=server.pem)\n");
+  TempDir dir;
+  const std::string f = dir.write("f.toml", "\nmax-pending-commands = 10\n");
+  EXPECT_EQ(usage_error(parse({"--config", f},
+                              {{"ROTSYNC_MAX_PENDING_COMMANDS_PER_PRINCIPAL", "20"}})),
+            "rotsyncd: --max-pending-commands-per-principal is 20; it must be at most "
+            "--max-pending-commands (10) (set by ROTSYNC_MAX_PENDING_COMMANDS_PER_PRINCIPAL=20, "
+            "config file " + f + " line 2)\n");
+  // A default at fault has no origin to name.
+  EXPECT_EQ(usage_error(parse({"--max-pending-commands=10"})),
+            "rotsyncd: --max-pending-commands-per-principal is 250000; it must be at most "
+            "--max-pending-commands (10) (set by --max-pending-commands=10)\n");
+}
+
+TEST(SafeByDefault, ListeningBeyondLoopbackNeedsAuthenticationOrInsecure) {
+  EXPECT_EQ(usage_error(parse({"--listen", "0.0.0.0:50051"})),
+            "rotsyncd: --listen 0.0.0.0:50051 reaches beyond this machine, but no "
+            "authentication is configured: give --auth-keys FILE (tokens) or "
+            "--tls-client-auth require with --tls-client-ca (client certificates), or pass "
+            "--insecure to serve anyone who can reach the port (set by "
+            "--listen=0.0.0.0:50051)\n");
+  EXPECT_CONTAINS(usage_error(parse({}, {{"ROTSYNC_LISTEN", "[::]:1"}})),
+                  "(set by ROTSYNC_LISTEN=[::]:1)");
+  EXPECT_CONTAINS(usage_error(parse({"--listen=0.0.0.0:1", "--insecure=false"})),
+                  "(set by --listen=0.0.0.0:1, --insecure=false)");
+  EXPECT_EQ(ok_values(parse({"--listen", "0.0.0.0:50051", "--insecure"})).at("listen"),
+            "0.0.0.0:50051");
+  EXPECT_EQ(ok_values(parse({"--listen", "0.0.0.0:50051"}, {{"ROTSYNC_AUTH_KEYS", "k.jwks"}}))
+                .at("listen"),
+            "0.0.0.0:50051");
+  EXPECT_EQ(ok_values(parse({"--listen=[::]:1", "--tls-cert=c", "--tls-key=k",
+                             "--tls-client-ca=ca", "--tls-client-auth=require"}))
+                .at("listen"),
+            "[::]:1");
+  EXPECT_EQ(ok_values(parse({"--listen", "localhost:0"})).at("listen"), "localhost:0");
 }
 
 }  // namespace

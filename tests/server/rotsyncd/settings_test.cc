@@ -58,7 +58,14 @@ TEST(ConfigText, EveryKind) {
       "log-format = 'json'\n"
       "\"demo-room\" = \"\"\"de\n"
       "mo\"\"\"\n"
-      "max-queued-frames = 16\n"
+      "insecure = true\n"
+      "auth-leeway = \"90s\"\n"
+      "max-connection-idle = 0\n"
+      "auth-issuers = [\"https://a.example\", 'https://b.example']\n"
+      "auth-backend-principals = [\n"
+      "  \"matchmaker\",  # trailing comma and comments allowed\n"
+      "]\n"
+      "auth-keys = \"\"\n"
       "   # the end\n");
   const std::map<std::string, std::string> expected = {
       {"listen", "0.0.0.0:50051"},
@@ -70,13 +77,18 @@ TEST(ConfigText, EveryKind) {
       {"log-level", "debug"},
       {"log-format", "json"},
       {"demo-room", "de\nmo"},
-      {"max-queued-frames", "16"},
+      {"insecure", "true"},
+      {"auth-leeway", "90s"},
+      {"max-connection-idle", "0"},
+      {"auth-issuers", "https://a.example,https://b.example"},
+      {"auth-backend-principals", "matchmaker"},
+      {"auth-keys", ""},
   };
   EXPECT_EQ(ok, expected);
 }
 
 TEST(ConfigText, ValuesInFileOrderWithLines) {
-  const auto r = parse_config_text("tick-hz = 5\n\nlisten = \"a:1\"\nmetrics-listen = ''\n",
+  const auto r = parse_config_text("tick-hz = 5\n\nlisten = \"a:1\"\nauth-issuers = []\n",
                                    kOrigin);
   ASSERT_TRUE(r.ok()) << r.status().message();
   ASSERT_EQ(r->size(), 3u);
@@ -86,7 +98,7 @@ TEST(ConfigText, ValuesInFileOrderWithLines) {
   EXPECT_EQ((*r)[1].setting->name, "listen");
   EXPECT_EQ((*r)[1].line, 3);
   EXPECT_EQ((*r)[1].as_written, "listen = \"a:1\"");
-  EXPECT_EQ((*r)[2].text, "");
+  EXPECT_EQ((*r)[2].text, "");  // the empty list
   EXPECT_EQ((*r)[2].line, 4);
   EXPECT_TRUE(read_ok("").empty());
   EXPECT_TRUE(read_ok("# nothing\n\n").empty());
@@ -128,6 +140,8 @@ TEST(ConfigText, ErrorsNameTheLine) {
        "(a string goes in quotes, e.g. listen = \"0.0.0.0:1\")"},
       {"log-format = json  # x\n", 1,
        "(a string goes in quotes, e.g. log-format = \"json\")"},
+      {"auth-leeway = 30s\n", 1, "(a string goes in quotes, e.g. auth-leeway = \"30s\")"},
+      {"auth-issuers = a\n", 1, "(a list is an array of strings, e.g. auth-issuers = [\"a\"])"},
       {"log-format = 5\n", 1,
        "log-format = 5: a string goes in quotes, e.g. log-format = \"5\""},
       {"tick-hz = \"120\"\n", 1,
@@ -138,6 +152,18 @@ TEST(ConfigText, ErrorsNameTheLine) {
       {"max-rooms = 1.5\n", 1, "max-rooms = 1.5: not a whole number"},
       {"max-rooms = 010\n", 1, "leading zero"},
       {"max-rooms = 99999999999999999999\n", 1, "not representable in 64 bits"},
+      {"insecure = \"true\"\n", 1,
+       "insecure = \"true\": a boolean goes without quotes, e.g. insecure = true"},
+      {"insecure = 1\n", 1, "insecure = 1: not true or false"},
+      {"auth-leeway = 30\n", 1,
+       "auth-leeway = 30: a duration is a string with a unit, e.g. auth-leeway = \"1m\""},
+      {"auth-issuers = \"a\"\n", 1,
+       "auth-issuers = \"a\": a list is an array of strings, e.g. auth-issuers = "
+       "[\"https://auth.example.com\", \"https://login.example.org\"]"},
+      {"auth-issuers = [\"a\", 1]\n", 1, "auth-issuers = [\"a\", 1]: entries are strings"},
+      {"auth-issuers = [\"\"]\n", 1, "an entry is empty"},
+      {"auth-issuers = [\"a,b\"]\n", 1, "an entry contains a comma (\"a,b\")"},
+      {"auth-issuers = [[\"a\"]]\n", 1, "entries are strings"},
       {"listen = 1979-05-27\n", 1, "listen = a date or time: a string goes in quotes"},
       {"listen = \"a\x01:1\"\n", 1, "control characters"},
   };
@@ -180,14 +206,14 @@ TEST(ConfigText, HostileInputs) {
   EXPECT_CONTAINS(read_error("max-rooms = [1, }\n"), "line 1: ");
   EXPECT_CONTAINS(read_error("  [[x]]\n"), "line 1: tables are not supported");
   // A line of a multi-line array may start with "[": an element, not a header.
-  EXPECT_CONTAINS(read_error("max-rooms = [\n  [1],\n]\n"), "takes one value, not an array");
+  EXPECT_CONTAINS(read_error("auth-issuers = [\n  [\"a\"],\n]\n"), "entries are strings");
   // 256 dots is allowed through to toml++ (and refused as a table).
   std::string dots_256;
   for (int i = 0; i < 256; ++i) dots_256 += "a.";
   EXPECT_CONTAINS(read_error(dots_256 + "a = 1\n"), "tables are not supported");
 
   EXPECT_CONTAINS(read_error("max-rooms = " + std::string(100'000, '[')), "nested");
-  EXPECT_CONTAINS(read_error("listen = " + std::string(100'000, '{')), "line 1: ");
+  EXPECT_CONTAINS(read_error("auth-issuers = " + std::string(100'000, '{')), "line 1: ");
   EXPECT_CONTAINS(read_error("listen = \"\xff\xfe\"\n"), "invalid UTF-8");
   EXPECT_CONTAINS(read_error(std::string("listen = \"a\0b\"\n", 15)), "line 1: ");
   EXPECT_CONTAINS(read_error(std::string("\0", 1)), "line 1: ");
