@@ -7,4 +7,5 @@ target_link_libraries(rotsync_config_test PRIVATE rotsync::config GTest::gtest_m
 set_target_properties(rotsync_config_test PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 rotsync_warnings(rotsync_config_test)
-gtest_discover_tests(rotsync_config_test PROPERTIES LABELS "unit")
+# The prefix lets `ctest -R config` select these tests.
+gtest_discover_tests(rotsync_config_test TEST_PREFIX "config." PROPERTIES LABELS "unit")
