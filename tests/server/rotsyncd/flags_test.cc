@@ -12,13 +12,17 @@
 
 #include <nlohmann/json.hpp>
 
-#include "server/rotsyncd/settings.h"
+#include "server/config/settings_table.h"
 #include "tests/server/rotsyncd/test_support.h"
 
 namespace rotsync::rotsyncd {
 namespace {
 
+using config::find_setting;
 using config::ServerConfig;
+using config::Setting;
+using config::settings;
+using config::ValueKind;
 using testing::Env;
 using testing::Outcome;
 using testing::parse;
@@ -60,12 +64,11 @@ Values all(const std::string& which) {  // "example" or "default"
   return v;
 }
 
+// "--name=value" for each: the form every kind takes (a boolean's value
+// cannot follow as the next argument).
 std::vector<std::string> as_flags(const Values& v) {
   std::vector<std::string> args;
-  for (const auto& [name, value] : v) {
-    args.push_back("--" + name);
-    args.push_back(value);
-  }
+  for (const auto& [name, value] : v) args.push_back("--" + name + "=" + value);
   return args;
 }
 
@@ -154,11 +157,11 @@ TEST(Precedence, EmptyEnvironmentVariableIsAValue) {
                   {"ROTSYNC_CONFIG", dir.write("f.toml", toml_line(s, s.example) + "\n")}};
     const Outcome o = parse({}, env);
     ServerConfig expected;
-    if (!s.set(expected, "")) {
+    if (!s.set(expected, "").empty()) {
       // Not a value of its kind: an error naming the variable, not a
       // silent fall-through to the file's value.
       EXPECT_CONTAINS(usage_error(o), "rotsyncd: " + s.env() + "=: ");
-    } else if (!expected.validate().ok()) {
+    } else if (expected.validate().has_value()) {
       const std::string err = usage_error(o);
       EXPECT_CONTAINS(err, s.flag());
       EXPECT_CONTAINS(err, "(set by " + s.env() + "=)");
@@ -184,18 +187,32 @@ TEST(Precedence, OnlyRotsyncVariablesAreRead) {
 
 // --- every setting by every route -------------------------------------------
 
+// Each setting at its example by one route, every other setting at its
+// example by flags (some examples need others: --tls-cert needs --tls-key).
+// The example differs from the default, so the route reached the field.
 TEST(Routes, EverySettingByEveryRoute) {
+  const Values expected = all("example");
   for (const Setting& s : settings()) {
     SCOPED_TRACE(s.name);
-    Values expected = all("default");
-    expected[s.name] = s.example;
+    Values others = expected;
+    others.erase(s.name);
+    const std::vector<std::string> rest = as_flags(others);
+    const auto with = [&rest](std::vector<std::string> args) {
+      args.insert(args.end(), rest.begin(), rest.end());
+      return args;
+    };
     TempDir dir;
     const std::string file = dir.write("one.toml", toml_line(s, s.example) + "\n");
 
-    EXPECT_EQ(ok_values(parse({s.flag(), s.example})), expected) << "--name value";
-    EXPECT_EQ(ok_values(parse({s.flag() + "=" + s.example})), expected) << "--name=value";
-    EXPECT_EQ(ok_values(parse({}, {{s.env(), s.example}})), expected) << "environment";
-    const Outcome by_file = parse({"--config", file});
+    if (s.kind == ValueKind::kBool) {
+      ASSERT_EQ(s.example, "true");
+      EXPECT_EQ(ok_values(parse(with({s.flag()}))), expected) << "--name alone";
+    } else {
+      EXPECT_EQ(ok_values(parse(with({s.flag(), s.example}))), expected) << "--name value";
+    }
+    EXPECT_EQ(ok_values(parse(with({s.flag() + "=" + s.example}))), expected) << "--name=value";
+    EXPECT_EQ(ok_values(parse(with({}), {{s.env(), s.example}})), expected) << "environment";
+    const Outcome by_file = parse(with({"--config", file}));
     EXPECT_EQ(ok_values(by_file), expected) << "file";
     EXPECT_EQ(by_file.result.config_file, file);
   }
@@ -234,7 +251,8 @@ TEST(Argv, ValueForms) {
   EXPECT_EQ(ok_values(parse({"--metrics-listen="})).at("metrics-listen"), "");
   EXPECT_EQ(ok_values(parse({"--metrics-listen", ""})).at("metrics-listen"), "");
   EXPECT_EQ(ok_values(parse({"--tick-hz", "1.2e2"})).at("tick-hz"), "120");
-  EXPECT_EQ(ok_values(parse({"--listen=a=b:1"})).at("listen"), "a=b:1");  // first = splits
+  EXPECT_EQ(ok_values(parse({"--listen=a=b:1", "--insecure"})).at("listen"),
+            "a=b:1");  // the first = splits
 }
 
 TEST(Argv, Errors) {
@@ -283,27 +301,27 @@ TEST(Argv, ValidateErrorsNameTheSettingAndWhereItCameFrom) {
 
 // --- the config file ----------------------------------------------------------
 
-TEST(ConfigFile, TomlSubset) {
+// The syntax in detail: tests/server/rotsyncd/settings_test.cc. Here: that
+// the file route reads it, and how its errors are placed.
+TEST(ConfigFile, ReadThroughTheFileRoute) {
   TempDir dir;
   const std::string f = dir.write("rotsyncd.toml",
                                   "\xEF\xBB\xBF# rotsyncd\n"
-                                  "\n"
-                                  "   listen = \"0.0.0.0:50051\"   # everywhere\n"
-                                  "metrics-listen='127.0.0.1:9000'\r\n"
-                                  "\tmax-objects-per-room = 1_000_000\n"
-                                  "max-rooms = +20 # signed\n"
+                                  "listen = \"0.0.0.0:50051\"   # everywhere\n"
+                                  "insecure = true\r\n"
+                                  "max-objects-per-room = 1_000_000\n"
                                   "tick-hz = 1.25e2\n"
-                                  "log-level = \"\\u0064ebug\"\n"
                                   "log-format = 'json'\n"
-                                  "   # the end\n");
+                                  "auth-leeway = \"90s\"\n"
+                                  "auth-issuers = [\"https://a.example\", \"https://b.example\"]\n");
   const Values v = ok_values(parse({"--config", f}));
   EXPECT_EQ(v.at("listen"), "0.0.0.0:50051");
-  EXPECT_EQ(v.at("metrics-listen"), "127.0.0.1:9000");
+  EXPECT_EQ(v.at("insecure"), "true");
   EXPECT_EQ(v.at("max-objects-per-room"), "1000000");
-  EXPECT_EQ(v.at("max-rooms"), "20");
   EXPECT_EQ(v.at("tick-hz"), "125");
-  EXPECT_EQ(v.at("log-level"), "debug");
   EXPECT_EQ(v.at("log-format"), "json");
+  EXPECT_EQ(v.at("auth-leeway"), "90s");
+  EXPECT_EQ(v.at("auth-issuers"), "https://a.example,https://b.example");
 }
 
 TEST(ConfigFile, StringEscapes) {
@@ -311,10 +329,10 @@ TEST(ConfigFile, StringEscapes) {
   // listen keeps any text validate() accepts as a host, so it shows the
   // decoded string exactly.
   const std::string f = dir.write(
-      "e.toml", "listen = \"a\\\"b\\\\c\\td\\u00e9\\U0001D11E:1\"\n");
+      "e.toml", "insecure = true\nlisten = \"a\\\"b\\\\c\\td\\u00e9\\U0001D11E:1\"\n");
   EXPECT_EQ(ok_values(parse({"--config", f})).at("listen"),
             "a\"b\\c\td\xC3\xA9\xF0\x9D\x84\x9E:1");
-  const std::string lit = dir.write("l.toml", "listen = 'x\\y\\n\"z:1'\n");
+  const std::string lit = dir.write("l.toml", "insecure = true\nlisten = 'x\\y\\n\"z:1'\n");
   EXPECT_EQ(ok_values(parse({"--config", lit})).at("listen"), "x\\y\\n\"z:1");
 }
 
@@ -326,41 +344,15 @@ TEST(ConfigFile, ErrorsNameFileAndLine) {
   };
   const std::vector<Case> cases = {
       {"# x\n\ntick_hz = 60\n", 3, "unknown key tick_hz (did you mean tick-hz?)"},
-      {"frobnicate = 1\n", 1, "unknown key frobnicate"},
-      {"[server]\nlisten = \"a:1\"\n", 1, "sections ([...]) are not supported"},
-      {"max-rooms = [1, 2]\n", 1, "arrays are not supported"},
-      {"max-rooms = { a = 1 }\n", 1, "inline tables are not supported"},
-      {"max-rooms = 1\nmax-rooms = 2\n", 2, "max-rooms is given twice (first on line 1)"},
-      {"max-rooms =\n", 1, "missing value after ="},
-      {"max-rooms = # none\n", 1, "missing value after ="},
-      {"max-rooms 5\n", 1, "expected key = value"},
-      {"= 5\n", 1, "expected key = value"},
-      {"server.listen = \"a:1\"\n", 1, "expected key = value"},
-      {"\"listen\" = \"a:1\"\n", 1, "expected key = value"},
-      {"listen = \"a:1\n", 1, "unterminated string"},
-      {"listen = 'a:1\n", 1, "unterminated string"},
-      {"listen = \"a\\q:1\"\n", 1, "unknown escape \\q"},
-      {"listen = \"\\uD800:1\"\n", 1, "bad escape \\uD800"},
-      {"listen = \"\\u12\"\n", 1, "bad escape"},
-      {"listen = \"\"\"a:1\"\"\"\n", 1, "multi-line strings are not supported"},
-      {"listen = 0.0.0.0:1\n", 1, "listen = 0.0.0.0:1: a string goes in quotes"},
-      {"log-format = json\n", 1, "log-format = json: a string goes in quotes, e.g. log-format = \"json\""},
-      {"tick-hz = \"120\"\n", 1, "tick-hz = \"120\": a number goes without quotes, e.g. tick-hz = 120"},
-      {"tick-hz = 12abc\n", 1, "tick-hz = 12abc: not a number"},
-      {"tick-hz = true\n", 1, "tick-hz = true: not a number"},
-      {"max-rooms = 010\n", 1, "max-rooms = 010: not a number"},
-      {"max-rooms = 0x10\n", 1, "not a number"},
-      {"max-rooms = 1__0\n", 1, "not a number"},
-      {"max-rooms = _10\n", 1, "not a number"},
-      {"max-rooms = 10_\n", 1, "not a number"},
-      {"tick-hz = 1.\n", 1, "not a number"},
-      {"tick-hz = .5\n", 1, "not a number"},
-      {"max-rooms = 5 6\n", 1, "unexpected '6' after the value"},
-      {"listen = \"a:1\" x\n", 1, "unexpected 'x' after the value"},
-      {"max-rooms = 1.5\n", 1, "max-rooms = 1.5: not a whole number"},
-      {"max-rooms = -1\n", 1, "max-rooms = -1: not a whole number"},
+      {"[server]\nlisten = \"a:1\"\n", 1, "tables are not supported"},
+      {"max-rooms = 1\nmax-rooms = 2\n", 2, "max-rooms"},
+      {"tick-hz = \"120\"\n", 1,
+       "tick-hz = \"120\": a number goes without quotes, e.g. tick-hz = 120"},
+      {"listen = \"a:1\"\nmax-rooms = [1, 2]\n", 2, "takes one value, not an array"},
+      // What set() refuses is placed like what TOML refuses.
+      {"\nmax-rooms = -1\n", 2, "max-rooms = -1: not a whole number (decimal digits only)"},
       {"log-format = \"xml\"\n", 1, "log-format = \"xml\": not one of human, json"},
-      {"listen = \"a\x01:1\"\n", 1, "control character in a string"},
+      {"auth-leeway = \"30\"\n", 1, "auth-leeway = \"30\": a duration needs a unit"},
   };
   TempDir dir;
   for (const Case& c : cases) {
@@ -396,7 +388,10 @@ TEST(Help, DocumentsEverySetting) {
     for (const Setting& s : settings()) {
       SCOPED_TRACE(s.name);
       // The setting's own paragraph: from its flag to the next one.
-      const std::size_t start = help.find("\n  " + s.flag() + " " + s.value_name + "\n");
+      const std::string usage = s.kind == ValueKind::kBool
+                                    ? s.flag() + "[=" + s.value_name + "]"
+                                    : s.flag() + " " + s.value_name;
+      const std::size_t start = help.find("\n  " + usage + "\n");
       ASSERT_NE(start, std::string::npos);
       const std::size_t end = help.find("\n  -", start + 1);
       const std::string block = help.substr(start, end - start);
@@ -448,10 +443,32 @@ TEST(PrintConfig, OneObjectOfEverySettingInTableOrder) {
   EXPECT_EQ(keys, sorted_names);  // nlohmann's object is sorted
   for (const Setting& s : settings()) {
     const nlohmann::json& v = j.at(s.name);
-    const bool number = s.kind == ValueKind::kWhole || s.kind == ValueKind::kReal;
-    EXPECT_EQ(v.is_number(), number) << s.name;
-    EXPECT_EQ(v.is_string(), !number) << s.name;
+    switch (s.kind) {
+      case ValueKind::kWhole:
+      case ValueKind::kReal:
+        EXPECT_TRUE(v.is_number()) << s.name;
+        break;
+      case ValueKind::kBool:
+        EXPECT_TRUE(v.is_boolean()) << s.name;
+        break;
+      case ValueKind::kList:
+        EXPECT_TRUE(v.is_array()) << s.name;
+        break;
+      case ValueKind::kText:
+      case ValueKind::kChoice:
+      case ValueKind::kDuration:
+        EXPECT_TRUE(v.is_string()) << s.name;
+        break;
+    }
   }
+  const nlohmann::json e = printed(parse(
+      {"--print-config", "--auth-issuers=a,b", "--insecure", "--auth-leeway=90s"}));
+  EXPECT_EQ(e.at("auth-issuers"), nlohmann::json::array({"a", "b"}));
+  EXPECT_EQ(e.at("auth-backend-principals"), nlohmann::json::array());
+  EXPECT_EQ(e.at("insecure"), true);
+  EXPECT_EQ(e.at("auth-leeway"), "90s");
+  EXPECT_EQ(e.at("auth-max-ttl"), "24h");
+  EXPECT_EQ(e.at("max-connection-idle"), "0");
   const std::string text = config_json(ServerConfig{});
   std::size_t last = 0;
   for (const std::string& name : names) {
@@ -476,6 +493,8 @@ TEST(PrintConfig, RoundTripsThroughAConfigFile) {
   Values odd = all("default");
   odd["tick-hz"] = "59.94005994005994";
   odd["listen"] = "we\"ird\\host\t:1";
+  odd["insecure"] = "true";
+  odd["auth-issuers"] = "a\"b,c\\d, e ";
   std::vector<std::string> args = as_flags(odd);
   args.push_back("--print-config");
   const Outcome o = parse(args);
@@ -486,6 +505,99 @@ TEST(PrintConfig, RoundTripsThroughAConfigFile) {
 TEST(PrintConfig, ValidatesFirst) {
   EXPECT_CONTAINS(usage_error(parse({"--print-config", "--max-streams", "0"})),
                   "--max-streams is 0");
+}
+
+// --- the kinds by flag and environment ----------------------------------------
+
+TEST(Kinds, BooleanFlagAloneMeansTrue) {
+  EXPECT_EQ(ok_values(parse({"--insecure"})).at("insecure"), "true");
+  EXPECT_EQ(ok_values(parse({"--insecure=true"})).at("insecure"), "true");
+  EXPECT_EQ(ok_values(parse({"--insecure", "--insecure=false"})).at("insecure"), "false");
+  EXPECT_EQ(ok_values(parse({"--insecure", "--max-rooms", "5"})).at("max-rooms"), "5");
+  EXPECT_EQ(usage_error(parse({"--insecure", "false"})),
+            "rotsyncd: --insecure takes its value after =: --insecure=false\n");
+  EXPECT_EQ(usage_error(parse({"--insecure=yes"})),
+            "rotsyncd: --insecure=yes: not true or false (nor 1 or 0)\n");
+  for (const auto& [text, value] : std::map<std::string, std::string>{
+           {"true", "true"}, {"1", "true"}, {"false", "false"}, {"0", "false"}}) {
+    EXPECT_EQ(ok_values(parse({}, {{"ROTSYNC_INSECURE", text}})).at("insecure"), value) << text;
+  }
+  EXPECT_CONTAINS(usage_error(parse({}, {{"ROTSYNC_INSECURE", "on"}})), "ROTSYNC_INSECURE=on: ");
+  // The flag wins over the environment, as for every setting.
+  EXPECT_EQ(ok_values(parse({"--insecure"}, {{"ROTSYNC_INSECURE", "0"}})).at("insecure"), "true");
+}
+
+TEST(Kinds, Durations) {
+  EXPECT_EQ(ok_values(parse({"--auth-max-ttl", "7d"})).at("auth-max-ttl"), "7d");
+  EXPECT_EQ(ok_values(parse({"--keepalive-time=120000ms"})).at("keepalive-time"), "2m");
+  EXPECT_EQ(ok_values(parse({"--max-connection-age=0"})).at("max-connection-age"), "0");
+  EXPECT_EQ(ok_values(parse({}, {{"ROTSYNC_HANDSHAKE_TIMEOUT", "250ms"}}))
+                .at("handshake-timeout"),
+            "250ms");
+  EXPECT_EQ(usage_error(parse({"--auth-leeway=30"})),
+            "rotsyncd: --auth-leeway=30: a duration needs a unit (ms, s, m, h or d), e.g. "
+            "30s\n");
+  EXPECT_EQ(usage_error(parse({"--keepalive-time=0"})),
+            "rotsyncd: --keepalive-time=0: a duration needs a unit (ms, s, m, h or d), e.g. "
+            "0s\n");
+  EXPECT_EQ(usage_error(parse({"--tls-reload-interval=2500ms"})),
+            "rotsyncd: --tls-reload-interval=2500ms: not a whole number of seconds\n");
+  EXPECT_EQ(usage_error(parse({"--auth-max-ttl=31d"})),
+            "rotsyncd: --auth-max-ttl is 31d; it must be from 1s to 30d (set by "
+            "--auth-max-ttl=31d)\n");
+}
+
+TEST(Kinds, Lists) {
+  EXPECT_EQ(ok_values(parse({"--auth-issuers", "a,b"})).at("auth-issuers"), "a,b");
+  EXPECT_EQ(ok_values(parse({"--auth-issuers="})).at("auth-issuers"), "");
+  EXPECT_EQ(ok_values(parse({}, {{"ROTSYNC_AUTH_ISSUERS", "x, y"}})).at("auth-issuers"),
+            "x, y");
+  EXPECT_CONTAINS(usage_error(parse({"--auth-issuers=a,,b"})),
+                  "rotsyncd: --auth-issuers=a,,b: an empty entry");
+  EXPECT_CONTAINS(usage_error(parse({}, {{"ROTSYNC_AUTH_ISSUERS", "a,"}})),
+                  "rotsyncd: ROTSYNC_AUTH_ISSUERS=a,: an empty entry");
+}
+
+// --- checks between settings, and where their settings came from -------------------
+
+TEST(CrossChecks, NameWhereEachSettingCameFrom) {
+  EXPECT_EQ(usage_error(parse({"--tls-cert", "server.pem"})),
+            "rotsyncd: --tls-cert needs --tls-key (the certificate's private key) (set by "
+            "--tls-cert=server.pem)\n");
+  TempDir dir;
+  const std::string f = dir.write("f.toml", "\nmax-pending-commands = 10\n");
+  EXPECT_EQ(usage_error(parse({"--config", f},
+                              {{"ROTSYNC_MAX_PENDING_COMMANDS_PER_PRINCIPAL", "20"}})),
+            "rotsyncd: --max-pending-commands-per-principal is 20; it must be at most "
+            "--max-pending-commands (10) (set by ROTSYNC_MAX_PENDING_COMMANDS_PER_PRINCIPAL=20, "
+            "config file " + f + " line 2)\n");
+  // A default at fault has no origin to name.
+  EXPECT_EQ(usage_error(parse({"--max-pending-commands=10"})),
+            "rotsyncd: --max-pending-commands-per-principal is 250000; it must be at most "
+            "--max-pending-commands (10) (set by --max-pending-commands=10)\n");
+}
+
+TEST(SafeByDefault, ListeningBeyondLoopbackNeedsAuthenticationOrInsecure) {
+  EXPECT_EQ(usage_error(parse({"--listen", "0.0.0.0:50051"})),
+            "rotsyncd: --listen 0.0.0.0:50051 reaches beyond this machine, but no "
+            "authentication is configured: give --auth-keys FILE (tokens) or "
+            "--tls-client-auth require with --tls-client-ca (client certificates), or pass "
+            "--insecure to serve anyone who can reach the port (set by "
+            "--listen=0.0.0.0:50051)\n");
+  EXPECT_CONTAINS(usage_error(parse({}, {{"ROTSYNC_LISTEN", "[::]:1"}})),
+                  "(set by ROTSYNC_LISTEN=[::]:1)");
+  EXPECT_CONTAINS(usage_error(parse({"--listen=0.0.0.0:1", "--insecure=false"})),
+                  "(set by --listen=0.0.0.0:1, --insecure=false)");
+  EXPECT_EQ(ok_values(parse({"--listen", "0.0.0.0:50051", "--insecure"})).at("listen"),
+            "0.0.0.0:50051");
+  EXPECT_EQ(ok_values(parse({"--listen", "0.0.0.0:50051"}, {{"ROTSYNC_AUTH_KEYS", "k.jwks"}}))
+                .at("listen"),
+            "0.0.0.0:50051");
+  EXPECT_EQ(ok_values(parse({"--listen=[::]:1", "--tls-cert=c", "--tls-key=k",
+                             "--tls-client-ca=ca", "--tls-client-auth=require"}))
+                .at("listen"),
+            "[::]:1");
+  EXPECT_EQ(ok_values(parse({"--listen", "localhost:0"})).at("listen"), "localhost:0");
 }
 
 }  // namespace
