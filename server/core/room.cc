@@ -158,6 +158,17 @@ absl::StatusOr<std::optional<math::Vec3>> Room::position(std::string_view id) co
   return it->second.position;
 }
 
+absl::StatusOr<Room::Labels> Room::labels(std::string_view id) const {
+  const auto slot = find(id);
+  if (!slot) {
+    return absl::NotFoundError("object '" + std::string(id) +
+                               "' not found in room '" + id_ + "'");
+  }
+  const auto it = extras_.find(*slot);
+  if (it == extras_.end()) return Labels{};
+  return Labels{it->second.owner, it->second.position};
+}
+
 ObjectInfo Room::info(std::uint32_t slot) const {
   const Object& o = objects_[slot];
   const glm::quat now = orientation_of(slot);
@@ -206,7 +217,7 @@ absl::Status Room::enqueue(Command command) {
   return absl::OkStatus();
 }
 
-absl::Status Room::enqueue_all(std::vector<Command> commands) {
+absl::Status Room::enqueue_all(std::vector<Command> commands, std::uint64_t source) {
   for (const Command& c : commands) {
     if (!has_object(c.object_id)) {
       return absl::NotFoundError("object '" + c.object_id +
@@ -220,8 +231,22 @@ absl::Status Room::enqueue_all(std::vector<Command> commands) {
         " waiting, configured maximum " +
         std::to_string(limits_.max_pending_commands) + ")");
   }
+  const std::size_t mine = pending_from(source);
+  if (mine + commands.size() > limits_.max_pending_per_source) {
+    return absl::ResourceExhaustedError(
+        "room '" + id_ + "' cannot queue " + std::to_string(commands.size()) +
+        " more commands from this client (" + std::to_string(mine) +
+        " of its commands waiting, configured maximum per client " +
+        std::to_string(limits_.max_pending_per_source) + ")");
+  }
+  pending_by_source_[source] = static_cast<std::uint32_t>(mine + commands.size());
   for (Command& c : commands) pending_.push_back(std::move(c));
   return absl::OkStatus();
+}
+
+std::size_t Room::pending_from(std::uint64_t source) const {
+  const auto it = pending_by_source_.find(source);
+  return it == pending_by_source_.end() ? 0 : it->second;
 }
 
 void Room::apply(const Command& command, std::size_t index) {
@@ -290,6 +315,7 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
                          FrameSink& sink) {
   // 1. Commands, in arrival order.
   applying_.swap(pending_);
+  pending_by_source_.clear();
   for (std::size_t i = 0; i < applying_.size(); ++i) apply(applying_[i], i);
   deleted_.clear();
   // Each touched object once, in slot order (deterministic either way).

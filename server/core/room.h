@@ -82,6 +82,9 @@ class FrameSink {
 struct RoomLimits {
   std::uint32_t max_objects = 100'000;
   std::uint32_t max_pending_commands = 1'000'000;
+  // Of those, queued by one source (enqueue_all's `source`: one client), so
+  // that no client can fill the room's queue for the others.
+  std::uint32_t max_pending_per_source = 1'000'000;
   // Deletions remembered for changes_since().
   std::uint32_t removal_log = 4096;
 };
@@ -127,6 +130,14 @@ class Room {
   bool has_object(std::string_view id) const;
   // The object's position, for resolving a look-at-point target.
   absl::StatusOr<std::optional<math::Vec3>> position(std::string_view id) const;
+  // What the service needs of an object to accept a target for it: its
+  // owner label (empty when it has none; valid until the room changes) and
+  // its position. NOT_FOUND.
+  struct Labels {
+    std::string_view owner;
+    std::optional<math::Vec3> position;
+  };
+  absl::StatusOr<Labels> labels(std::string_view id) const;
 
   // Queues a command for the next tick. NOT_FOUND for an unknown object,
   // RESOURCE_EXHAUSTED when limits.max_pending_commands are queued; nothing
@@ -134,8 +145,14 @@ class Room {
   // quaternions, finite speeds >= 0): the boundary checks them.
   absl::Status enqueue(Command command);
   // All or nothing: either every command is queued or none is (the first
-  // unknown object is named in the status).
-  absl::Status enqueue_all(std::vector<Command> commands);
+  // unknown object is named in the status). `source` identifies who sent
+  // them (a client; 0 for in-process callers): RESOURCE_EXHAUSTED when the
+  // source would hold more than limits.max_pending_per_source of them.
+  absl::Status enqueue_all(std::vector<Command> commands, std::uint64_t source = 0);
+  // Commands queued for the next tick, in all and from one source.
+  std::size_t pending_count() const noexcept { return pending_.size(); }
+  std::size_t pending_from(std::uint64_t source) const;
+  const RoomLimits& limits() const noexcept { return limits_; }
 
   // Runs the tick due at `now`, if any (see TickSchedule), and reports its
   // frame to `sink`. Returns nothing when no tick is due.
@@ -224,6 +241,8 @@ class Room {
   absl::flat_hash_map<std::uint32_t, Extra> extras_;  // by slot, only objects with either
   math::TurnSet turns_;
   std::vector<Command> pending_;
+  // Queued commands by source, until the tick applies them.
+  absl::flat_hash_map<std::uint64_t, std::uint32_t> pending_by_source_;
   std::vector<Command> applying_;  // the tick's commands (keeps its capacity)
   std::vector<std::uint32_t> dirty_;     // slots touched by this tick's commands
   // A snap by this tick's commands, with the object's state before it: a

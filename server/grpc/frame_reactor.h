@@ -15,6 +15,7 @@
 #include "server/grpc/frame_stream.h"
 #include "server/grpc/rooms.h"
 #include "server/grpc/rotsync_service.h"
+#include "server/grpc/stream_caller.h"
 
 namespace rotsync::grpc_service {
 
@@ -58,9 +59,8 @@ class FrameReactor : public Reactor, public FrameStream::Writer {
   void OnDone() override {
     stream_->detach();
     subscription_.end(stream_.get());
-    if (counted_) service_.close_stream(kind_, stream_.get());
     service_.rpc_finished(method_, status_);
-    delete this;
+    delete this;  // the caller's counts go with it (StreamCaller)
   }
 
  protected:
@@ -69,24 +69,21 @@ class FrameReactor : public Reactor, public FrameStream::Writer {
         stream_(std::make_shared<FrameStream>(this, service.deps().config.max_queued_frames,
                                               service.deps().metrics)),
         subscription_(service),
-        kind_(kind),
+        caller_(service, kind),
         method_(method) {}
 
-  // Counts the stream against --max-streams (until OnDone).
-  absl::Status open() {
-    if (auto s = service_.open_stream(kind_, stream_); !s.ok()) return s;
-    counted_ = true;
-    return absl::OkStatus();
+  // Admits the caller for `action` and counts the stream (until OnDone).
+  absl::Status open(const ::grpc::ServerContextBase& context, auth::Action action) {
+    return caller_.open(context, action, method_, stream_);
   }
 
   RotsyncService& service_;
   std::shared_ptr<FrameStream> stream_;
   Subscription subscription_;
+  StreamCaller caller_;  // declared after stream_: destroyed before it
 
  private:
-  const char* const kind_;
   const char* const method_;
-  bool counted_ = false;
   ::grpc::ByteBuffer out_;  // the write in flight
   ::grpc::Status status_;
 };

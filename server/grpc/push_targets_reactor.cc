@@ -1,17 +1,22 @@
 // PushTargets: a client stream of targets from a high-rate producer. Each
-// message is checked and applied as it arrives; a bad one ends the stream
-// with its status, naming the message's index, and the targets accepted
-// before it stay. The response, when the client closes its side, counts
-// the targets accepted.
+// message is checked (as a BatchSetTargets) and applied as it arrives,
+// paced by the caller's target rate (stream_pacer.h); a bad one ends the
+// stream with its status, naming the message's index, and the targets
+// accepted before it stay. The response, when the client closes its side,
+// counts the targets accepted.
 //
 // It writes nothing, so it needs only the finish rules (CallLifecycle),
 // not a FrameStream.
 #include <memory>
 
+#include <grpcpp/alarm.h>
+
 #include "server/codec/ids.h"
 #include "server/grpc/call_lifecycle.h"
 #include "server/grpc/frame_reactor.h"
 #include "server/grpc/raw_message.h"
+#include "server/grpc/stream_caller.h"
+#include "server/grpc/stream_pacer.h"
 
 namespace rotsync::grpc_service {
 namespace {
@@ -19,13 +24,17 @@ namespace {
 class PushTargetsReactor final : public ::grpc::ServerReadReactor<::grpc::ByteBuffer>,
                                  public CallLifecycle::Finisher {
  public:
-  PushTargetsReactor(RotsyncService& service, ::grpc::ByteBuffer* response)
-      : service_(service), call_(std::make_shared<CallLifecycle>(this)), response_(response) {
-    if (auto s = service_.open_stream("push_targets", call_); !s.ok()) {
+  PushTargetsReactor(RotsyncService& service, const ::grpc::CallbackServerContext& context,
+                     ::grpc::ByteBuffer* response)
+      : service_(service),
+        call_(std::make_shared<CallLifecycle>(this)),
+        caller_(service, "push_targets"),
+        pacer_(service.deps().config.limit_stream_throttle),
+        response_(response) {
+    if (auto s = caller_.open(context, auth::Action::kSetTargets, "PushTargets", call_); !s.ok()) {
       call_->request_finish(to_grpc(s));
       return;
     }
-    counted_ = true;
     read_next();
   }
 
@@ -43,33 +52,54 @@ class PushTargetsReactor final : public ::grpc::ServerReadReactor<::grpc::ByteBu
       call_->request_finish(::grpc::Status::OK);  // the client is done
       return;
     }
-    const std::uint64_t index = messages_++;
-    const absl::Status s = handle();
-    if (!s.ok()) {
-      call_->request_finish(to_grpc(in_message(s, index)));
-      return;
-    }
-    read_next();
+    index_ = messages_++;
+    if (absl::Status s = parse(); !s.ok()) return fail(s);
+    push();
   }
   void OnCancel() override { call_->request_finish(kClientCancelled); }
   void OnDone() override {
     call_->detach();
-    if (counted_) service_.close_stream("push_targets", call_.get());
     service_.rpc_finished("PushTargets", status_);
     delete this;
   }
 
  private:
-  absl::Status handle() {
-    v1::PushTargetsRequest request;
-    if (auto s = parse_raw(in_, &request); !s.ok()) return s;
-    if (auto s = service_.check_id(request.room_id(), "room_id"); !s.ok()) return s;
-    if (auto s = service_.apply_targets(request.room_id(), request.targets(), "targets");
+  void fail(const absl::Status& s) { call_->request_finish(to_grpc(in_message(s, index_))); }
+
+  absl::Status parse() {
+    if (auto s = parse_raw(in_, &request_); !s.ok()) return s;
+    if (auto s = service_.check_id(request_.room_id(), "room_id"); !s.ok()) return s;
+    return service_.gate().authorize_room(caller_.caller(), request_.room_id());
+  }
+
+  // The targets of request_, once the caller's rate allows them.
+  void push() {
+    const StreamPacer::Decision d =
+        pacer_.admit(service_.gate(), caller_.caller(),
+                     static_cast<std::size_t>(request_.targets_size()));
+    if (d.what == StreamPacer::Decision::What::kEnd) return fail(d.status);
+    if (d.what == StreamPacer::Decision::What::kWait) return wait_until(d.resume_at);
+    if (auto s = service_.apply_targets(caller_.caller(), request_.room_id(), request_.targets(),
+                                        "targets");
         !s.ok()) {
-      return s;
+      return fail(s);
     }
-    accepted_ += static_cast<std::uint64_t>(request.targets_size());
-    return absl::OkStatus();
+    accepted_ += static_cast<std::uint64_t>(request_.targets_size());
+    read_next();
+  }
+
+  // No read is pending while the stream waits (see SyncReactor).
+  void wait_until(std::chrono::system_clock::time_point at) {
+    retired_ = std::move(resume_);
+    resume_ = std::make_unique<::grpc::Alarm>();
+    std::weak_ptr<CallLifecycle> call = call_;
+    resume_->Set(at, [this, call](bool ok) {
+      if (!ok) return;
+      const auto c = call.lock();
+      if (!c || !c->begin_op()) return;
+      push();
+      c->end_op();
+    });
   }
 
   void read_next() {
@@ -80,19 +110,24 @@ class PushTargetsReactor final : public ::grpc::ServerReadReactor<::grpc::ByteBu
 
   RotsyncService& service_;
   std::shared_ptr<CallLifecycle> call_;
+  StreamCaller caller_;  // declared after call_: destroyed before it
+  StreamPacer pacer_;
   ::grpc::ByteBuffer* response_;
-  bool counted_ = false;
   std::uint64_t messages_ = 0;
+  std::uint64_t index_ = 0;
   std::uint64_t accepted_ = 0;
   ::grpc::ByteBuffer in_;  // the read in flight
+  v1::PushTargetsRequest request_;  // the message being handled (kept while it waits)
   ::grpc::Status status_;
+  std::unique_ptr<::grpc::Alarm> resume_;
+  std::unique_ptr<::grpc::Alarm> retired_;
 };
 
 }  // namespace
 
 ::grpc::ServerReadReactor<::grpc::ByteBuffer>* RotsyncService::PushTargets(
-    ::grpc::CallbackServerContext* /*context*/, ::grpc::ByteBuffer* response) {
-  return new PushTargetsReactor(*this, response);
+    ::grpc::CallbackServerContext* context, ::grpc::ByteBuffer* response) {
+  return new PushTargetsReactor(*this, *context, response);
 }
 
 }  // namespace rotsync::grpc_service

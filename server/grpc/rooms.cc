@@ -13,6 +13,8 @@ absl::StatusOr<Rooms::Room> Rooms::create(const std::string& id, double tick_hz,
                                           std::shared_ptr<void> claim) {
   core::RoomLimits limits;
   limits.max_objects = config_.max_objects_per_room;
+  limits.max_pending_commands = config_.max_pending_commands;
+  limits.max_pending_per_source = config_.max_pending_commands_per_principal;
   auto streams = std::make_shared<RoomStreams>(
       id, wall_clock_, RoomStreams::idle_frame_ticks(config_.idle_frame_interval_ms, tick_hz));
   std::unique_lock lock(mu_);

@@ -24,6 +24,13 @@ namespace {
       return _s;                            \
   } while (false)
 
+// The room a request names, which the caller must be allowed to use.
+template <typename Request>
+std::optional<std::string_view> room_of(const Request& request) {
+  return request.room_id();
+}
+std::optional<std::string_view> room_of(const v1::ListRoomsRequest&) { return std::nullopt; }
+
 }  // namespace
 
 ::grpc::Status to_grpc(const absl::Status& status) {
@@ -34,7 +41,9 @@ namespace {
 }
 
 RotsyncService::RotsyncService(ServiceDeps deps)
-    : deps_(std::move(deps)), rooms_(deps_.rooms, deps_.config, deps_.clock, deps_.wall_clock) {}
+    : deps_(std::move(deps)),
+      gate_({deps_.config, deps_.tokens, deps_.clock, deps_.wall_clock, deps_.metrics}),
+      rooms_(deps_.rooms, deps_.config, deps_.clock, deps_.wall_clock) {}
 
 RotsyncService::~RotsyncService() = default;
 
@@ -59,14 +68,24 @@ void RotsyncService::rpc_finished(const char* method, const ::grpc::Status& stat
 
 template <typename Request, typename Response, typename Body>
 ServerUnaryReactor* RotsyncService::unary(CallbackServerContext* context, const char* method,
-                                          const ByteBuffer* raw, ByteBuffer* out, Body&& body) {
+                                          auth::Action action, const ByteBuffer* raw,
+                                          ByteBuffer* out, Body&& body) {
   unary_running_.fetch_add(1);
   Request request;
   Response response;
-  absl::Status status = check_serving();
-  if (status.ok()) status = parse_raw(*raw, &request);
-  if (status.ok()) status = body(request, &response);
-  if (status.ok()) status = serialize_raw(response, out);
+  const auto run = [&]() -> absl::Status {
+    ROTSYNC_RETURN_IF_ERROR(check_serving());
+    absl::StatusOr<Caller> caller = gate_.admit(*context, action, method);
+    if (!caller.ok()) return caller.status();
+    ROTSYNC_RETURN_IF_ERROR(parse_raw(*raw, &request));
+    if (const std::optional<std::string_view> room = room_of(request)) {
+      ROTSYNC_RETURN_IF_ERROR(check_id(*room, "room_id"));
+      ROTSYNC_RETURN_IF_ERROR(gate_.authorize_room(*caller, *room));
+    }
+    ROTSYNC_RETURN_IF_ERROR(body(*caller, request, &response));
+    return serialize_raw(response, out);
+  };
+  const absl::Status status = run();
   const ::grpc::Status g = to_grpc(status);
   rpc_finished(method, g);
   auto* reactor = context->DefaultReactor();
@@ -148,13 +167,16 @@ absl::StatusOr<Rooms::Room> RotsyncService::create_room(const std::string& id, d
 ServerUnaryReactor* RotsyncService::CreateRoom(CallbackServerContext* context,
                                                const ByteBuffer* raw, ByteBuffer* out) {
   return unary<v1::CreateRoomRequest, v1::CreateRoomResponse>(
-      context, "CreateRoom", raw, out,
-      [&](const v1::CreateRoomRequest& request, v1::CreateRoomResponse* response) -> absl::Status {
-        ROTSYNC_RETURN_IF_ERROR(check_id(request.room_id(), "room_id"));
+      context, "CreateRoom", auth::Action::kCreateRoom, raw, out,
+      [&](const Caller& caller, const v1::CreateRoomRequest& request,
+          v1::CreateRoomResponse* response) -> absl::Status {
         auto hz = codec::parse_tick_hz(request.tick_hz(), deps_.config.tick_hz);
         if (!hz.ok()) return hz.status();
-        auto room = create_room(request.room_id(), *hz);
+        auto claim = gate_.claim_room(caller);
+        if (!claim.ok()) return claim.status();
+        auto room = rooms_.create(request.room_id(), *hz, std::move(*claim));
         if (!room.ok()) return room.status();
+        if (deps_.rooms_changed) deps_.rooms_changed();
         {
           std::lock_guard lock(room->hub->mu);
           codec::to_proto(room->hub->room, room->hub->create_unix_nanos, response->mutable_room());
@@ -167,9 +189,9 @@ ServerUnaryReactor* RotsyncService::CreateRoom(CallbackServerContext* context,
 ServerUnaryReactor* RotsyncService::GetRoom(CallbackServerContext* context, const ByteBuffer* raw,
                                             ByteBuffer* out) {
   return unary<v1::GetRoomRequest, v1::GetRoomResponse>(
-      context, "GetRoom", raw, out,
-      [&](const v1::GetRoomRequest& request, v1::GetRoomResponse* response) -> absl::Status {
-        ROTSYNC_RETURN_IF_ERROR(check_id(request.room_id(), "room_id"));
+      context, "GetRoom", auth::Action::kGetRoom, raw, out,
+      [&](const Caller&, const v1::GetRoomRequest& request,
+          v1::GetRoomResponse* response) -> absl::Status {
         auto room = rooms_.get(request.room_id());
         if (!room.ok()) return room.status();
         std::lock_guard lock(room->hub->mu);
@@ -181,8 +203,9 @@ ServerUnaryReactor* RotsyncService::GetRoom(CallbackServerContext* context, cons
 ServerUnaryReactor* RotsyncService::ListRooms(CallbackServerContext* context,
                                               const ByteBuffer* raw, ByteBuffer* out) {
   return unary<v1::ListRoomsRequest, v1::ListRoomsResponse>(
-      context, "ListRooms", raw, out,
-      [&](const v1::ListRoomsRequest& request, v1::ListRoomsResponse* response) -> absl::Status {
+      context, "ListRooms", auth::Action::kListRooms, raw, out,
+      [&](const Caller&, const v1::ListRoomsRequest& request,
+          v1::ListRoomsResponse* response) -> absl::Status {
         auto size = codec::parse_page_size(request.page_size());
         if (!size.ok()) return size.status();
         auto after = codec::parse_page_token(request.page_token());
@@ -203,9 +226,9 @@ ServerUnaryReactor* RotsyncService::ListRooms(CallbackServerContext* context,
 ServerUnaryReactor* RotsyncService::DeleteRoom(CallbackServerContext* context,
                                                const ByteBuffer* raw, ByteBuffer* out) {
   return unary<v1::DeleteRoomRequest, v1::DeleteRoomResponse>(
-      context, "DeleteRoom", raw, out,
-      [&](const v1::DeleteRoomRequest& request, v1::DeleteRoomResponse*) -> absl::Status {
-        ROTSYNC_RETURN_IF_ERROR(check_id(request.room_id(), "room_id"));
+      context, "DeleteRoom", auth::Action::kDeleteRoom, raw, out,
+      [&](const Caller&, const v1::DeleteRoomRequest& request,
+          v1::DeleteRoomResponse*) -> absl::Status {
         ROTSYNC_RETURN_IF_ERROR(rooms_.remove(request.room_id()));
         spdlog::info("room '{}' deleted", request.room_id());
         return absl::OkStatus();
@@ -217,10 +240,9 @@ ServerUnaryReactor* RotsyncService::DeleteRoom(CallbackServerContext* context,
 ServerUnaryReactor* RotsyncService::CreateObject(CallbackServerContext* context,
                                                  const ByteBuffer* raw, ByteBuffer* out) {
   return unary<v1::CreateObjectRequest, v1::CreateObjectResponse>(
-      context, "CreateObject", raw, out,
-      [&](const v1::CreateObjectRequest& request,
+      context, "CreateObject", auth::Action::kCreateObject, raw, out,
+      [&](const Caller&, const v1::CreateObjectRequest& request,
           v1::CreateObjectResponse* response) -> absl::Status {
-        ROTSYNC_RETURN_IF_ERROR(check_id(request.room_id(), "room_id"));
         auto spec = codec::parse_object_spec(request, deps_.config.max_id_bytes);
         if (!spec.ok()) return spec.status();
         auto room = rooms_.get(request.room_id());
@@ -244,10 +266,10 @@ ServerUnaryReactor* RotsyncService::CreateObject(CallbackServerContext* context,
 ServerUnaryReactor* RotsyncService::GetObject(CallbackServerContext* context,
                                               const ByteBuffer* raw, ByteBuffer* out) {
   return unary<v1::GetObjectRequest, v1::GetObjectResponse>(
-      context, "GetObject", raw, out,
-      [&](const v1::GetObjectRequest& request, v1::GetObjectResponse* response) -> absl::Status {
+      context, "GetObject", auth::Action::kGetObject, raw, out,
+      [&](const Caller&, const v1::GetObjectRequest& request,
+          v1::GetObjectResponse* response) -> absl::Status {
         ROTSYNC_RETURN_IF_ERROR(check_id(request.object_id(), "object_id"));
-        ROTSYNC_RETURN_IF_ERROR(check_id(request.room_id(), "room_id"));
         auto room = rooms_.get(request.room_id());
         if (!room.ok()) return room.status();
         std::lock_guard lock(room->hub->mu);
@@ -261,14 +283,13 @@ ServerUnaryReactor* RotsyncService::GetObject(CallbackServerContext* context,
 ServerUnaryReactor* RotsyncService::ListObjects(CallbackServerContext* context,
                                                 const ByteBuffer* raw, ByteBuffer* out) {
   return unary<v1::ListObjectsRequest, v1::ListObjectsResponse>(
-      context, "ListObjects", raw, out,
-      [&](const v1::ListObjectsRequest& request,
+      context, "ListObjects", auth::Action::kListObjects, raw, out,
+      [&](const Caller&, const v1::ListObjectsRequest& request,
           v1::ListObjectsResponse* response) -> absl::Status {
         auto size = codec::parse_page_size(request.page_size());
         if (!size.ok()) return size.status();
         auto after = codec::parse_page_token(request.page_token());
         if (!after.ok()) return after.status();
-        ROTSYNC_RETURN_IF_ERROR(check_id(request.room_id(), "room_id"));
         auto room = rooms_.get(request.room_id());
         if (!room.ok()) return room.status();
         std::vector<core::ObjectInfo> objects;
@@ -287,10 +308,10 @@ ServerUnaryReactor* RotsyncService::ListObjects(CallbackServerContext* context,
 ServerUnaryReactor* RotsyncService::DeleteObject(CallbackServerContext* context,
                                                  const ByteBuffer* raw, ByteBuffer* out) {
   return unary<v1::DeleteObjectRequest, v1::DeleteObjectResponse>(
-      context, "DeleteObject", raw, out,
-      [&](const v1::DeleteObjectRequest& request, v1::DeleteObjectResponse*) -> absl::Status {
+      context, "DeleteObject", auth::Action::kDeleteObject, raw, out,
+      [&](const Caller&, const v1::DeleteObjectRequest& request,
+          v1::DeleteObjectResponse*) -> absl::Status {
         ROTSYNC_RETURN_IF_ERROR(check_id(request.object_id(), "object_id"));
-        ROTSYNC_RETURN_IF_ERROR(check_id(request.room_id(), "room_id"));
         auto room = rooms_.get(request.room_id());
         if (!room.ok()) return room.status();
         std::lock_guard lock(room->hub->mu);
@@ -301,12 +322,12 @@ ServerUnaryReactor* RotsyncService::DeleteObject(CallbackServerContext* context,
 ServerUnaryReactor* RotsyncService::SetObjectSpeed(CallbackServerContext* context,
                                                    const ByteBuffer* raw, ByteBuffer* out) {
   return unary<v1::SetObjectSpeedRequest, v1::SetObjectSpeedResponse>(
-      context, "SetObjectSpeed", raw, out,
-      [&](const v1::SetObjectSpeedRequest& request, v1::SetObjectSpeedResponse*) -> absl::Status {
+      context, "SetObjectSpeed", auth::Action::kSetObjectSpeed, raw, out,
+      [&](const Caller&, const v1::SetObjectSpeedRequest& request,
+          v1::SetObjectSpeedResponse*) -> absl::Status {
         ROTSYNC_RETURN_IF_ERROR(check_id(request.object_id(), "object_id"));
         auto speed = codec::parse_speed(request.max_speed_rad_per_s(), "max_speed_rad_per_s");
         if (!speed.ok()) return speed.status();
-        ROTSYNC_RETURN_IF_ERROR(check_id(request.room_id(), "room_id"));
         auto room = rooms_.get(request.room_id());
         if (!room.ok()) return room.status();
         std::lock_guard lock(room->hub->mu);
@@ -319,13 +340,14 @@ ServerUnaryReactor* RotsyncService::SetObjectSpeed(CallbackServerContext* contex
 ServerUnaryReactor* RotsyncService::SetTarget(CallbackServerContext* context,
                                               const ByteBuffer* raw, ByteBuffer* out) {
   return unary<v1::SetTargetRequest, v1::SetTargetResponse>(
-      context, "SetTarget", raw, out,
-      [&](const v1::SetTargetRequest& request, v1::SetTargetResponse* response) -> absl::Status {
-        ROTSYNC_RETURN_IF_ERROR(check_id(request.room_id(), "room_id"));
+      context, "SetTarget", auth::Action::kSetTargets, raw, out,
+      [&](const Caller& caller, const v1::SetTargetRequest& request,
+          v1::SetTargetResponse* response) -> absl::Status {
+        ROTSYNC_RETURN_IF_ERROR(charge_targets(caller, 1));
         const TargetEntry entry{&request.object_id(),
                                 request.has_target() ? &request.target() : nullptr};
         std::optional<math::Quat> resolved;
-        ROTSYNC_RETURN_IF_ERROR(apply_targets(request.room_id(), std::span(&entry, 1),
+        ROTSYNC_RETURN_IF_ERROR(apply_targets(caller, request.room_id(), std::span(&entry, 1),
                                               codec::FieldPath(), true, &resolved));
         if (resolved) codec::to_proto(*resolved, response->mutable_resolved());
         return absl::OkStatus();
@@ -335,31 +357,41 @@ ServerUnaryReactor* RotsyncService::SetTarget(CallbackServerContext* context,
 ServerUnaryReactor* RotsyncService::BatchSetTargets(CallbackServerContext* context,
                                                     const ByteBuffer* raw, ByteBuffer* out) {
   return unary<v1::BatchSetTargetsRequest, v1::BatchSetTargetsResponse>(
-      context, "BatchSetTargets", raw, out,
-      [&](const v1::BatchSetTargetsRequest& request,
+      context, "BatchSetTargets", auth::Action::kSetTargets, raw, out,
+      [&](const Caller& caller, const v1::BatchSetTargetsRequest& request,
           v1::BatchSetTargetsResponse* response) -> absl::Status {
-        ROTSYNC_RETURN_IF_ERROR(check_id(request.room_id(), "room_id"));
-        ROTSYNC_RETURN_IF_ERROR(apply_targets(request.room_id(), request.targets(), "targets"));
+        ROTSYNC_RETURN_IF_ERROR(
+            charge_targets(caller, static_cast<std::size_t>(request.targets_size())));
+        ROTSYNC_RETURN_IF_ERROR(
+            apply_targets(caller, request.room_id(), request.targets(), "targets"));
         response->set_accepted_count(static_cast<std::uint32_t>(request.targets_size()));
         return absl::OkStatus();
       });
 }
 
+absl::Status RotsyncService::charge_targets(const Caller& caller, std::size_t n) {
+  const limits::Client::TargetGrant grant = gate_.take_targets(caller, n);
+  if (grant.granted) return absl::OkStatus();
+  return gate_.targets_refused(caller, n, grant);
+}
+
 absl::Status RotsyncService::apply_targets(
-    std::string_view room_id, const google::protobuf::RepeatedPtrField<v1::ObjectTarget>& targets,
+    const Caller& caller, std::string_view room_id,
+    const google::protobuf::RepeatedPtrField<v1::ObjectTarget>& targets,
     const codec::FieldPath& field) {
   std::vector<TargetEntry> entries;
   entries.reserve(static_cast<std::size_t>(targets.size()));
   for (const v1::ObjectTarget& t : targets) {
     entries.push_back({&t.object_id(), t.has_target() ? &t.target() : nullptr});
   }
-  return apply_targets(room_id, entries, field, false);
+  return apply_targets(caller, room_id, entries, field, false);
 }
 
-absl::Status RotsyncService::apply_targets(std::string_view room_id,
+absl::Status RotsyncService::apply_targets(const Caller& caller, std::string_view room_id,
                                            std::span<const TargetEntry> entries,
                                            const codec::FieldPath& field, bool single,
                                            std::optional<math::Quat>* resolved) {
+  ROTSYNC_RETURN_IF_ERROR(gate_.check_unexpired(caller));
   const std::size_t n = entries.size();
   if (n > deps_.config.max_batch_targets) {
     // A configured limit: RESOURCE_EXHAUSTED (rotsync.proto, Errors).
@@ -386,20 +418,47 @@ absl::Status RotsyncService::apply_targets(std::string_view room_id,
   if (!room.ok()) return room.status();
   std::vector<core::Command> commands;
   commands.reserve(n);
+  const std::uint64_t source = caller.client->id();
   {
     std::lock_guard lock(room->hub->mu);
     core::Room& r = room->hub->room;
     for (std::size_t i = 0; i < n; ++i) {
       const std::string& id = *entries[i].object_id;
       const codec::FieldPath entry = single ? field : field.index(i);
-      // The object must exist; a look-at point needs its position.
-      auto position = r.position(id);
-      if (!position.ok()) return codec::with_field(position.status(), entry.child("object_id"));
-      auto kind = codec::resolve_target(parsed[i], *position, id, entry.child("target"));
+      // The object must exist and be the caller's to steer; a look-at
+      // point needs its position.
+      auto labels = r.labels(id);
+      if (!labels.ok()) return codec::with_field(labels.status(), entry.child("object_id"));
+      if (absl::Status s = gate_.authorize_target(caller, room_id, id, labels->owner); !s.ok()) {
+        return codec::with_field(s, entry.child("object_id"));
+      }
+      auto kind = codec::resolve_target(parsed[i], labels->position, id, entry.child("target"));
       if (!kind.ok()) return kind.status();
       commands.push_back({id, std::move(*kind)});
     }
-    ROTSYNC_RETURN_IF_ERROR(r.enqueue_all(std::move(commands)));
+    // The room's queue, and the caller's share of it (so that no client
+    // fills it for the others).
+    const core::RoomLimits& limits = r.limits();
+    if (r.pending_count() + n > limits.max_pending_commands) {
+      const absl::Status s = absl::ResourceExhaustedError(
+          "room '" + std::string(room_id) + "' has " + std::to_string(r.pending_count()) +
+          " commands waiting for its next tick; " + std::to_string(n) +
+          " more would pass its limit of " + std::to_string(limits.max_pending_commands) +
+          " (--max-pending-commands)");
+      gate_.note_limited(caller, "pending", s);
+      return s;
+    }
+    if (r.pending_from(source) + n > limits.max_pending_per_source) {
+      const absl::Status s = absl::ResourceExhaustedError(
+          caller.principal->describe() + " has " + std::to_string(r.pending_from(source)) +
+          " commands waiting for the next tick of room '" + std::string(room_id) + "'; " +
+          std::to_string(n) + " more would pass its share of " +
+          std::to_string(limits.max_pending_per_source) +
+          " (--max-pending-commands-per-principal)");
+      gate_.note_limited(caller, "pending", s);
+      return s;
+    }
+    ROTSYNC_RETURN_IF_ERROR(r.enqueue_all(std::move(commands), source));
   }
   if (resolved && n > 0) *resolved = parsed[0].resolved;
   if (deps_.metrics) deps_.metrics->targets_accepted(n);

@@ -8,9 +8,11 @@
 //
 // Every call takes the same path before it touches a room (unary() for the
 // unary methods, the reactors' start for streams): the server is serving;
-// the request parses; its ids are valid; then the handler, which validates
-// the rest completely (server/codec) before it takes the room's lock, so a
-// rejected request changes nothing. Targets, from SetTarget, batches and
+// the call gate (call_gate.h) authenticates the caller, charges it one RPC
+// and checks that its role may call the method; the request parses; its
+// room id is valid and in the caller's scope; then the handler, which
+// validates the rest completely (server/codec) before it takes the room's
+// lock, so a rejected request changes nothing. Targets, from SetTarget, batches and
 // streams alike, go through apply_targets(). The room's lock is held for
 // the lookup or the queued command only (microseconds; up to one tick's
 // work when the tick thread holds it). Nothing here waits on the network:
@@ -39,6 +41,7 @@
 #include "rotsync/v1/rotsync.grpc.pb.h"
 #include "server/codec/field_path.h"
 #include "server/codec/model_codec.h"
+#include "server/grpc/call_gate.h"
 #include "server/grpc/call_lifecycle.h"
 #include "server/grpc/frame_stream.h"
 #include "server/grpc/rooms.h"
@@ -128,36 +131,48 @@ class RotsyncService final : public ServiceBase {
   absl::Status open_stream(const char* kind, const std::shared_ptr<CallLifecycle>& stream);
   void close_stream(const char* kind, const CallLifecycle* stream);
   void rpc_finished(const char* method, const ::grpc::Status& status);
-  // Validates and queues targets for one room: the one path of SetTarget,
-  // BatchSetTargets, PushTargets and Sync. All or nothing: the first bad
-  // entry is named and nothing is queued. `field` names the repeated field
-  // ("targets", "targets.targets"), whose entries are named by index; with
-  // `single`, the one entry's fields are named as they are (SetTarget's
-  // "object_id", "target"). `resolved`, when given, receives the first
-  // entry's target as SetTargetResponse reports it.
-  absl::Status apply_targets(std::string_view room_id, std::span<const TargetEntry> entries,
+  // Validates and queues targets of `caller` for one room (whose id is
+  // valid and in the caller's scope): the one path of SetTarget,
+  // BatchSetTargets, PushTargets and Sync. The caller's token must not have
+  // expired; each object must exist and be the caller's to steer (its
+  // owner); the caller's share of the room's queue must hold them. All or
+  // nothing: the first bad entry is named and nothing is queued. `field`
+  // names the repeated field ("targets", "targets.targets"), whose entries
+  // are named by index; with `single`, the one entry's fields are named as
+  // they are (SetTarget's "object_id", "target"). `resolved`, when given,
+  // receives the first entry's target as SetTargetResponse reports it.
+  // The targets are charged to the caller's rate by the caller of this
+  // (unary calls refuse at once, streams hold their reads back).
+  absl::Status apply_targets(const Caller& caller, std::string_view room_id,
+                             std::span<const TargetEntry> entries,
                              const codec::FieldPath& field, bool single,
                              std::optional<math::Quat>* resolved = nullptr);
   absl::Status apply_targets(
-      std::string_view room_id,
+      const Caller& caller, std::string_view room_id,
       const google::protobuf::RepeatedPtrField<v1::ObjectTarget>& targets,
       const codec::FieldPath& field);
   // The room a subscription is for, after checking that its objects exist.
   absl::StatusOr<Rooms::Room> subscription_room(const codec::SubscribeOptions& options);
   const ServiceDeps& deps() const { return deps_; }
+  CallGate& gate() { return gate_; }
   absl::Status check_serving() const;
   absl::Status check_id(std::string_view id, const codec::FieldPath& field) const;
 
  private:
-  // The path of every unary call: parses `raw` into a Request, runs
-  // body(request, &response) when the server is serving, serialises the
+  // The path of every unary call: when the server is serving, admits the
+  // caller for `action`, parses `raw` into a Request, checks its room (if it
+  // names one), runs body(caller, request, &response), serialises the
   // response and answers with the status.
   template <typename Request, typename Response, typename Body>
   ServerUnaryReactor* unary(CallbackServerContext* context, const char* method,
-                            const ByteBuffer* raw, ByteBuffer* out, Body&& body);
+                            auth::Action action, const ByteBuffer* raw, ByteBuffer* out,
+                            Body&& body);
+  // Charges n targets of a unary call: RESOURCE_EXHAUSTED at once.
+  absl::Status charge_targets(const Caller& caller, std::size_t n);
   void notify_idle();
 
   ServiceDeps deps_;
+  CallGate gate_;
   Rooms rooms_;
   std::atomic<bool> shutting_down_{false};
   std::atomic<std::uint32_t> open_streams_{0};

@@ -24,6 +24,9 @@
 namespace rotsync::metrics {
 class Metrics;
 }
+namespace rotsync::auth {
+class Authenticator;
+}
 
 namespace rotsync::grpc_service {
 
@@ -37,6 +40,9 @@ struct ServiceDeps {
   codec::WallClock wall_clock;          // frame and room times on the wire
   metrics::Metrics* metrics;            // may be null
   std::function<void()> rooms_changed;  // a room was created (wake the tick thread)
+  // Verifies bearer tokens (its keys reloaded by main); null when the
+  // server takes none (no --auth-keys).
+  auth::Authenticator* tokens = nullptr;
 };
 
 class Service {

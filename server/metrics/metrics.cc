@@ -184,6 +184,24 @@ Metrics::Metrics()
   targets_accepted_ = &add_counter(r, "rotsync_targets_accepted_total",
                                    "Targets accepted from clients (count).");
 
+  auth_failures_family_ =
+      &prometheus::BuildCounter()
+           .Name("rotsync_auth_failures_total")
+           .Help("Calls refused for their credentials (reason: missing, expired, bad_signature, "
+                 "...) or their permissions (permission_denied) (count).")
+           .Register(r);
+  rate_limited_family_ = &prometheus::BuildCounter()
+                              .Name("rotsync_rate_limited_total")
+                              .Help("Calls refused and stream messages held back by a "
+                                    "per-client limit (limit: rpcs, targets, streams, rooms, "
+                                    "pending) (count).")
+                              .Register(r);
+  key_reloads_family_ = &prometheus::BuildCounter()
+                             .Name("rotsync_auth_key_reloads_total")
+                             .Help("Reloads of the token key file (result: ok, error; an "
+                                   "error keeps the keys in use) (count).")
+                             .Register(r);
+
   rpcs_family_ = &prometheus::BuildCounter()
                       .Name("rotsync_rpcs_total")
                       .Help("Finished RPCs by method and gRPC status code name (count).")
@@ -263,6 +281,18 @@ void Metrics::rpc_finished(std::string_view method, int code) {
     rpcs_family_->Add({{"method", std::string(method)}, {"code", std::string(kCodeNames[c])}})
         .Increment();
   }
+}
+
+void Metrics::auth_failure(std::string_view reason) {
+  auth_failures_family_->Add({{"reason", std::string(reason)}}).Increment();
+}
+
+void Metrics::rate_limited(std::string_view limit) {
+  rate_limited_family_->Add({{"limit", std::string(limit)}}).Increment();
+}
+
+void Metrics::auth_keys_reloaded(bool ok) {
+  key_reloads_family_->Add({{"result", ok ? "ok" : "error"}}).Increment();
 }
 
 void Metrics::targets_accepted(std::size_t n) {

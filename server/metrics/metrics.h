@@ -17,6 +17,13 @@
 //   rotsync_snapshot_frames_total          counter    full-room snapshot frames
 //   rotsync_rpcs_total{method,code}        counter    finished RPCs by gRPC status name
 //   rotsync_targets_accepted_total         counter    targets accepted by SetTarget & co.
+//   rotsync_auth_failures_total{reason}    counter    calls refused: UNAUTHENTICATED reasons
+//                                                     (auth::failure_label) and
+//                                                     "permission_denied"
+//   rotsync_rate_limited_total{limit}      counter    refusals and throttles by a per-client
+//                                                     limit: rpcs, targets, streams, rooms,
+//                                                     pending (a room's queue share)
+//   rotsync_auth_key_reloads_total{result} counter    key file reloads: ok, error
 //
 // Histogram buckets (both histograms): upper bounds 10 us * 2^k for
 // k = 0..17, i.e. 10 us, 20 us, 40 us, ... 655.36 ms, 1.31072 s, plus +Inf.
@@ -111,6 +118,11 @@ class Metrics final : public runtime::TickObserver {
 
   void targets_accepted(std::size_t n);
 
+  // Refusals (rare: each goes through prometheus-cpp's label lookup).
+  void auth_failure(std::string_view reason);
+  void rate_limited(std::string_view limit);
+  void auth_keys_reloaded(bool ok);
+
   // The rpc names of rotsync.v1.RotsyncService, whose counters are cached.
   static constexpr std::size_t kMethods = 14;
   static constexpr std::size_t kCodes = 17;  // gRPC status codes 0..16
@@ -138,6 +150,10 @@ class Metrics final : public runtime::TickObserver {
   prometheus::Counter* coalesced_frames_;
   prometheus::Counter* snapshot_frames_;
   prometheus::Counter* targets_accepted_;
+
+  prometheus::Family<prometheus::Counter>* auth_failures_family_;
+  prometheus::Family<prometheus::Counter>* rate_limited_family_;
+  prometheus::Family<prometheus::Counter>* key_reloads_family_;
 
   prometheus::Family<prometheus::Counter>* rpcs_family_;
   // Created on first use so a scrape lists only the (method, code) pairs

@@ -35,8 +35,17 @@ rotsync_warnings(rotsyncd_logging)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
   find_package(gRPC CONFIG REQUIRED)
+  find_package(OpenSSL 3 REQUIRED)
+  # What main wires and tests use: the token key file's reloading and the
+  # TLS credentials.
+  add_library(rotsyncd_security key_reloader.cc tls_setup.cc)
+  target_include_directories(rotsyncd_security PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+  target_link_libraries(rotsyncd_security
+    PUBLIC rotsync::auth rotsync::config rotsync::metrics gRPC::grpc++ absl::statusor
+    PRIVATE spdlog::spdlog OpenSSL::SSL OpenSSL::Crypto)
+  rotsync_warnings(rotsyncd_security)
   add_executable(rotsyncd main.cc demo_room.cc)
-  target_link_libraries(rotsyncd PRIVATE rotsyncd_config rotsyncd_logging rotsync::grpc_service
-    rotsync::metrics gRPC::grpc++_reflection nlohmann_json::nlohmann_json)
+  target_link_libraries(rotsyncd PRIVATE rotsyncd_config rotsyncd_logging rotsyncd_security
+    rotsync::grpc_service rotsync::metrics gRPC::grpc++_reflection nlohmann_json::nlohmann_json)
   rotsync_warnings(rotsyncd)
 endif()

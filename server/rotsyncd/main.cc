@@ -15,6 +15,9 @@
 // their connections (seen: a Python client holding it for the whole grace). Exit status 0 then; 1 when the server could not start; 2 for a
 // bad setting.
 #include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -31,11 +34,16 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include "server/auth/authenticator.h"
+#include "server/config/host_port.h"
+#include "server/grpc/server_options.h"
 #include "server/grpc/service.h"
 #include "server/metrics/metrics.h"
 #include "server/rotsyncd/demo_room.h"
 #include "server/rotsyncd/flags.h"
+#include "server/rotsyncd/key_reloader.h"
 #include "server/rotsyncd/logging.h"
+#include "server/rotsyncd/tls_setup.h"
 #include "server/runtime/room_registry.h"
 #include "server/runtime/steady_clock.h"
 #include "server/runtime/tick_driver.h"
@@ -81,11 +89,75 @@ rotsync::metrics::StateTotals totals(const rotsync::runtime::RoomRegistry& rooms
   return t;
 }
 
-int serve(const rotsync::config::ServerConfig& config, const sigset_t& stop_signals) {
+// Repeats a warning every minute while the server runs open by choice
+// (--insecure beyond loopback), so that it is not missed in a log.
+class OpenServerWarning {
+ public:
+  explicit OpenServerWarning(std::string listen) : listen_(std::move(listen)) {
+    thread_ = std::thread([this] {
+      std::unique_lock lock(mu_);
+      do {
+        spdlog::warn("--insecure: serving {} with no authentication; anyone who can reach it "
+                     "may do anything (configure --auth-keys or client certificates)",
+                     listen_);
+      } while (!cv_.wait_for(lock, std::chrono::minutes(1), [this] { return stopping_; }));
+    });
+  }
+  ~OpenServerWarning() {
+    {
+      std::lock_guard lock(mu_);
+      stopping_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+
+ private:
+  const std::string listen_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool stopping_ = false;
+  std::thread thread_;
+};
+
+rotsync::auth::AuthenticatorOptions authenticator_options(const rotsync::config::ServerConfig& c) {
+  rotsync::auth::AuthenticatorOptions o;
+  o.verify.audience = c.auth_audience;
+  o.verify.issuers = c.auth_issuers;
+  o.verify.leeway_s = c.auth_leeway.count();
+  o.verify.max_ttl_s = c.auth_max_ttl.count();
+  o.cache_capacity = c.auth_cache_size;
+  return o;
+}
+
+int serve(const rotsync::config::ServerConfig& config, const sigset_t& signals) {
   rotsync::runtime::SteadyClock clock;
   rotsync::runtime::RoomRegistry rooms(config.max_rooms);
   rotsync::metrics::Metrics metrics;
   metrics.set_state_source([&rooms] { return totals(rooms); });
+
+  // Tokens: the keys, loaded now (a bad file stops the start) and kept in
+  // step with the file (SIGHUP, and every --auth-reload-interval).
+  std::unique_ptr<rotsync::auth::Authenticator> tokens;
+  std::unique_ptr<rotsync::rotsyncd::KeyReloader> key_reloader;
+  if (!config.auth_keys.empty()) {
+    tokens = std::make_unique<rotsync::auth::Authenticator>(authenticator_options(config));
+    auto started = rotsync::rotsyncd::KeyReloader::start(config.auth_keys,
+                                                         config.auth_reload_interval, *tokens,
+                                                         &metrics);
+    if (!started.ok()) {
+      spdlog::critical("cannot load the token keys (--auth-keys): {}",
+                       std::string(started.status().message()));
+      return kExitFailure;
+    }
+    key_reloader = std::move(*started);
+  }
+  auto credentials = rotsync::rotsyncd::server_credentials(config);
+  if (!credentials.ok()) {
+    spdlog::critical("cannot serve TLS: {}", std::string(credentials.status().message()));
+    return kExitFailure;
+  }
+
   // Rooms are spread over the tick threads by a hash of their ids.
   const unsigned shards =
       config.tick_threads > 0 ? config.tick_threads : std::max(1u, std::thread::hardware_concurrency());
@@ -98,22 +170,15 @@ int serve(const rotsync::config::ServerConfig& config, const sigset_t& stop_sign
     for (auto& d : drivers) d->wake();
   };
   rotsync::grpc_service::Service service(
-      {config, rooms, clock, wall_clock(clock), &metrics, wake_drivers});
+      {config, rooms, clock, wall_clock(clock), &metrics, wake_drivers, tokens.get()});
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(config.listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(config.listen, *credentials, &port);
   builder.RegisterService(service.grpc_service());
-  builder.SetMaxReceiveMessageSize(static_cast<int>(config.max_message_bytes));
-  builder.SetMaxSendMessageSize(-1);  // a big room's snapshot may exceed 4 MiB
-  // Find dead peers of idle streams; let clients ping as often as gRPC's
-  // defaults do.
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, 60'000);
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 20'000);
-  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 10'000);
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  rotsync::grpc_service::apply_server_options(config, builder);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
     spdlog::critical("cannot listen on {} (--listen): address in use or not local",
@@ -152,16 +217,37 @@ int serve(const rotsync::config::ServerConfig& config, const sigset_t& stop_sign
   health->SetServingStatus(kServiceName, true);
 
   const std::string listen_address = with_port(config.listen, port);
-  spdlog::info("serving rotsync.v1 on {} (tick {} Hz default), metrics on {}", listen_address,
+  const bool loopback = rotsync::config::is_loopback_host(config.listen);
+  const bool authenticated = tokens || config.tls_client_auth != rotsync::config::TlsClientAuth::kNone;
+  std::unique_ptr<OpenServerWarning> open_warning;
+  if (!loopback && !authenticated) open_warning = std::make_unique<OpenServerWarning>(listen_address);
+  if (!loopback && tokens && config.tls_cert.empty()) {
+    spdlog::warn("bearer tokens reach {} over plaintext: put TLS in front of it, or give "
+                 "--tls-cert and --tls-key", listen_address);
+  }
+  spdlog::info("serving rotsync.v1 on {} ({}, {}; tick {} Hz default), metrics on {}",
+               listen_address, config.tls_cert.empty() ? "plaintext" : "TLS",
+               tokens ? "tokens required"
+               : authenticated ? "client certificates required"
+                               : "no authentication",
                config.tick_hz, metrics_address.empty() ? "off" : metrics_address);
   nlohmann::json ready = {{"event", "ready"},
                           {"listen", listen_address},
                           {"metrics_listen", metrics_address},
+                          {"tls", !config.tls_cert.empty()},
                           {"pid", static_cast<long>(getpid())}};
   std::cout << ready.dump() << std::endl;  // flushed: scripts wait for it
 
   int signal_number = 0;
-  sigwait(&stop_signals, &signal_number);
+  for (;;) {
+    sigwait(&signals, &signal_number);
+    if (signal_number != SIGHUP) break;
+    if (key_reloader) {
+      key_reloader->reload_now();
+    } else {
+      spdlog::info("SIGHUP received: no --auth-keys to reload");
+    }
+  }
   spdlog::info("{} received: shutting down (grace {} ms, {} open streams)",
                signal_number == SIGINT ? "SIGINT" : "SIGTERM", config.shutdown_grace.count(),
                service.open_streams());
@@ -188,6 +274,7 @@ int main(int argc, char** argv) {
   sigemptyset(&stop_signals);
   sigaddset(&stop_signals, SIGTERM);
   sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGHUP);  // reload the token keys
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
   auto parsed = rotsync::rotsyncd::parse_flags(argc, argv, std::cout, std::cerr);

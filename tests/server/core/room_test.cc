@@ -128,6 +128,46 @@ TEST_F(RoomTest, ObjectLimitIsResourceExhausted) {
             absl::StatusCode::kResourceExhausted);
 }
 
+// One client (source) cannot fill a room's queue for the others; its share
+// is free again once a tick has applied its commands. All or nothing.
+TEST_F(RoomTest, OneSourceHoldsAtMostItsShareOfTheQueue) {
+  Room r("r", kHz, Nanos(0), RoomLimits{10, 10, 4});
+  ASSERT_TRUE(r.create_object({"a", identity(), 1, "", std::nullopt}).ok());
+  const auto batch = [](std::size_t n) {
+    return std::vector<Command>(n, Command{"a", Snap{identity()}});
+  };
+  ASSERT_TRUE(r.enqueue_all(batch(3), 7).ok());
+  const absl::Status over = r.enqueue_all(batch(2), 7);
+  EXPECT_EQ(over.code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_EQ(std::string(over.message()),
+            "room 'r' cannot queue 2 more commands from this client (3 of its commands "
+            "waiting, configured maximum per client 4)");
+  EXPECT_EQ(r.pending_from(7), 3u);  // nothing of the refused batch
+  EXPECT_TRUE(r.enqueue_all(batch(1), 7).ok());
+  EXPECT_TRUE(r.enqueue_all(batch(4), 8).ok());  // another client's share
+  EXPECT_EQ(r.pending_count(), 8u);
+  // The room's own limit still holds over all clients.
+  EXPECT_EQ(r.enqueue_all(batch(3), 9).code(), absl::StatusCode::kResourceExhausted);
+  RecordingSink s;
+  r.run_tick(1, Nanos(16'666'667), 0, s);
+  EXPECT_EQ(r.pending_from(7), 0u);
+  EXPECT_TRUE(r.enqueue_all(batch(4), 7).ok());
+}
+
+TEST_F(RoomTest, LabelsAreTheOwnerAndPosition) {
+  ASSERT_TRUE(room.create_object({"a", identity(), 1, "alice", Vec3(1, 2, 3)}).ok());
+  ASSERT_TRUE(room.create_object({"b", identity(), 1, "", std::nullopt}).ok());
+  auto a = room.labels("a");
+  ASSERT_TRUE(a.ok());
+  EXPECT_EQ(a->owner, "alice");
+  EXPECT_EQ(a->position, Vec3(1, 2, 3));
+  auto b = room.labels("b");
+  ASSERT_TRUE(b.ok());
+  EXPECT_EQ(b->owner, "");
+  EXPECT_FALSE(b->position.has_value());
+  EXPECT_EQ(room.labels("c").status().code(), absl::StatusCode::kNotFound);
+}
+
 // The target applies at the next tick; each tick moves at most
 // max_speed / tick_hz of 3D angle; arrival takes ceil(angle / step) ticks
 // and matches the double-precision rotate_towards trajectory.
@@ -455,7 +495,7 @@ TEST_F(RoomTest, AFrameListsARemovedIdOnce) {
 }
 
 TEST_F(RoomTest, ChangesSinceRefusesWhenDeletionsAreForgotten) {
-  Room r("r", kHz, Nanos(0), RoomLimits{100, 100, 2});
+  Room r("r", kHz, Nanos(0), RoomLimits{100, 100, 100, 2});
   RecordingSink out;
   for (int i = 0; i < 4; ++i) {
     ASSERT_TRUE(r.create_object({"o" + std::to_string(i), identity(), 1, "", std::nullopt}).ok());
