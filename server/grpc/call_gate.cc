@@ -157,9 +157,10 @@ absl::StatusOr<std::shared_ptr<const auth::Principal>> CallGate::authenticate(
 }
 
 absl::StatusOr<Caller> CallGate::admit(const ::grpc::ServerContextBase& context,
-                                       auth::Action action, std::string_view method) {
+                                       auth::Action action, const char* method) {
   Caller caller;
   caller.peer = context.peer();
+  caller.method = method;
   auto principal = authenticate(context, method, caller.peer);
   if (!principal.ok()) return principal.status();
   caller.principal = std::move(*principal);
@@ -182,7 +183,7 @@ absl::StatusOr<Caller> CallGate::admit(const ::grpc::ServerContextBase& context,
 
 absl::Status CallGate::authorize_room(const Caller& caller, std::string_view room_id) {
   if (absl::Status s = auth::authorize_room(*caller.principal, room_id); !s.ok()) {
-    return refuse("permission_denied", caller.principal->describe(), caller.peer, "a call",
+    return refuse("permission_denied", caller.principal->describe(), caller.peer, caller.method,
                   std::move(s));
   }
   return absl::OkStatus();
@@ -192,7 +193,7 @@ absl::Status CallGate::authorize_target(const Caller& caller, std::string_view r
                                         std::string_view object_id, std::string_view owner) {
   if (absl::Status s = auth::authorize_target(*caller.principal, room_id, object_id, owner);
       !s.ok()) {
-    return refuse("permission_denied", caller.principal->describe(), caller.peer, "a target",
+    return refuse("permission_denied", caller.principal->describe(), caller.peer, caller.method,
                   std::move(s));
   }
   return absl::OkStatus();
@@ -213,7 +214,7 @@ std::optional<std::chrono::system_clock::time_point> CallGate::expiry(
 absl::Status CallGate::check_unexpired(const Caller& caller) {
   const std::int64_t exp = caller.principal->expires_at;
   if (exp == 0 || now_unix_s() <= exp + deps_.config.auth_leeway.count()) return absl::OkStatus();
-  return refuse("expired", caller.principal->describe(), caller.peer, "a stream",
+  return refuse("expired", caller.principal->describe(), caller.peer, caller.method,
                 absl::UnauthenticatedError(
                     "the stream's token expired at " + std::to_string(exp) +
                     " (unix seconds; leeway " + std::to_string(deps_.config.auth_leeway.count()) +
@@ -273,7 +274,7 @@ absl::Status CallGate::targets_refused(const Caller& caller, std::size_t n,
 absl::Status CallGate::open_stream(const Caller& caller) {
   if (caller.client->open_stream()) return absl::OkStatus();
   return refuse(limits::limit_label(limits::Limit::kStreams), caller.principal->describe(),
-                caller.peer, "a stream",
+                caller.peer, caller.method,
                 absl::ResourceExhaustedError(
                     caller.principal->describe() + " has " +
                     std::to_string(caller.client->open_streams()) +
@@ -298,7 +299,7 @@ absl::StatusOr<std::shared_ptr<void>> CallGate::claim_room(const Caller& caller)
 
 void CallGate::note_limited(const Caller& caller, std::string_view limit,
                             const absl::Status& status) {
-  refuse(limit, caller.principal->describe(), caller.peer, "targets", status).IgnoreError();
+  refuse(limit, caller.principal->describe(), caller.peer, caller.method, status).IgnoreError();
 }
 
 }  // namespace rotsync::grpc_service

@@ -62,7 +62,8 @@ namespace rotsync::grpc_service {
 struct Caller {
   std::shared_ptr<const auth::Principal> principal;
   std::shared_ptr<limits::Client> client;
-  std::string peer;  // "ipv4:127.0.0.1:50312", for logs
+  std::string peer;            // "ipv4:127.0.0.1:50312", for logs
+  const char* method = "";     // the RPC ("SetTarget"), for logs
 };
 
 class CallGate {
@@ -80,8 +81,9 @@ class CallGate {
   bool authentication_required() const noexcept { return required_; }
 
   // Who calls `method`, charged one RPC, its role allowing `action`.
+  // `method` is a string literal (the RPC's name).
   absl::StatusOr<Caller> admit(const ::grpc::ServerContextBase& context, auth::Action action,
-                               std::string_view method);
+                               const char* method);
   // The caller may use room `room_id` (checked before the room is looked up).
   absl::Status authorize_room(const Caller& caller, std::string_view room_id);
   // The caller may steer object `object_id` of `room_id`, owned by `owner`.

@@ -111,13 +111,23 @@ class Rotsyncd:
         self._stderr.seek(0)
         return self._stderr.read().decode(errors="replace")
 
-    def channel(self, **options):
-        """A new channel; its own subchannel (connection) unless shared=True."""
+    def channel(self, credentials=None, token=None, target=None, wait=True, **options):
+        """A new channel (its own connection). `credentials`: TLS channel
+        credentials (plaintext without); `token`: every call carries
+        `authorization: Bearer <token>`; `target` instead of the listen
+        address (e.g. localhost:PORT to match a certificate)."""
         opts = [("grpc.use_local_subchannel_pool", 1)]
         opts += list(options.items())
-        ch = grpc.insecure_channel(self.listen, options=opts)
-        grpc.channel_ready_future(ch).result(timeout=10)
+        address = target or self.listen
+        if credentials is None:
+            ch = grpc.insecure_channel(address, options=opts)
+        else:
+            ch = grpc.secure_channel(address, credentials, options=opts)
+        if wait:
+            grpc.channel_ready_future(ch).result(timeout=10)
         self._channels.append(ch)
+        if token is not None:
+            ch = grpc.intercept_channel(ch, BearerToken(token))
         return ch
 
     def stub(self, channel=None):
@@ -161,6 +171,50 @@ class Rotsyncd:
         if self.proc and self.proc.stdout:
             self.proc.stdout.close()
         self._stderr.close()
+
+
+class BearerToken(grpc.UnaryUnaryClientInterceptor, grpc.UnaryStreamClientInterceptor,
+                  grpc.StreamUnaryClientInterceptor, grpc.StreamStreamClientInterceptor):
+    """Adds `authorization: Bearer <token>` to every call of a channel
+    (over plaintext too, which grpc's call credentials refuse). `token` may
+    be a string or a function returning one (read at each call)."""
+
+    def __init__(self, token):
+        self.token = token
+
+    def _details(self, details):
+        token = self.token() if callable(self.token) else self.token
+        metadata = list(details.metadata or []) + [("authorization", f"Bearer {token}")]
+        return details._replace(metadata=metadata) if hasattr(details, "_replace") else \
+            _CallDetails(details.method, details.timeout, metadata, details.credentials,
+                         getattr(details, "wait_for_ready", None),
+                         getattr(details, "compression", None))
+
+    def intercept_unary_unary(self, continuation, details, request):
+        return continuation(self._details(details), request)
+
+    def intercept_unary_stream(self, continuation, details, request):
+        return continuation(self._details(details), request)
+
+    def intercept_stream_unary(self, continuation, details, request_iterator):
+        return continuation(self._details(details), request_iterator)
+
+    def intercept_stream_stream(self, continuation, details, request_iterator):
+        return continuation(self._details(details), request_iterator)
+
+
+import collections  # noqa: E402
+
+_CallDetails = collections.namedtuple(
+    "_CallDetails", ("method", "timeout", "metadata", "credentials", "wait_for_ready",
+                     "compression"))
+
+
+class _ClientCallDetails(_CallDetails, grpc.ClientCallDetails):
+    pass
+
+
+_CallDetails = _ClientCallDetails
 
 
 def parse_prometheus(text):
