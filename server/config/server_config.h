@@ -23,7 +23,8 @@ struct Setting;  // settings_table.h
 enum class LogFormat { kHuman, kJson };
 
 // Client certificates: none asked for; asked for, and checked when given
-// (callers without one are anonymous); or required.
+// (a call without one needs a token: authentication is configured either
+// way); or required by the TLS handshake.
 enum class TlsClientAuth { kNone, kRequest, kRequire };
 
 // Why a configuration is not valid.

@@ -301,8 +301,8 @@ std::vector<Setting> make_table() {
             "/etc/rotsync/clients.pem"},
            &C::tls_client_ca, "a file path; or empty"));
   add(choice({"tls-client-auth", "TLS", "MODE",
-              "Client certificates: none asked for; request (checked when given, callers "
-              "without one are anonymous); require.",
+              "Client certificates: none asked for; request (checked when given; a call "
+              "without one needs a token); require (the handshake refuses clients without one).",
               "require"},
              &C::tls_client_auth,
              {{"none", TlsClientAuth::kNone},
