@@ -4,10 +4,13 @@
 #   docker build -f docker/Dockerfile -t rotsync .        (from the checkout)
 #   podman build --format docker -f docker/Dockerfile -t rotsync .
 #
-# Stage 1 builds on debian:bookworm with the packages ./scripts/deps installs
-# and runs every test (./scripts/test, the README's command); the image is
-# only produced if they pass. Stage 2 has the runtime libraries only and
-# runs rotsyncd as an unprivileged user.
+# Stage 1 builds the three programs on debian:bookworm with the packages
+# `scripts/deps --build` installs. It does not run the tests again:
+# ./scripts/test ran them on the same tree before docker/verify builds this
+# image, and a second run in here doubled CI's time. Stage 2 has the runtime
+# libraries only and runs rotsyncd as an unprivileged user, with tokens
+# required (a development key is generated at first start when none is
+# given: docker/entrypoint.sh).
 
 FROM debian:bookworm AS build
 ENV DEBIAN_FRONTEND=noninteractive
@@ -22,16 +25,12 @@ RUN apt-get update -q && apt-get install -y -q --no-install-recommends \
       ca-certificates git && update-ca-certificates && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 # The packages first, in a layer of their own: it is rebuilt only when the
-# package lists change, not for every source change.
+# package list changes, not for every source change.
 COPY scripts/deps scripts/deps
-COPY package.json package-lock.json ./
-COPY client/node/package.json client/node/package-lock.json client/node/
-RUN ./scripts/deps
+RUN ./scripts/deps --build
 COPY . .
-# The README's test command, without its container check (that check is
-# what runs this build): builds, then runs every test (servers on
-# 127.0.0.1 inside the build); the image exists only if they pass.
-RUN ROTSYNC_BUILD_DIR=/build ./scripts/test --no-container
+RUN ROTSYNC_BUILD_DIR=/build ./scripts/build -DROTSYNC_BUILD_TESTS=OFF \
+      -DROTSYNC_BUILD_BENCHMARKS=OFF
 
 FROM debian:bookworm
 ENV DEBIAN_FRONTEND=noninteractive
@@ -39,20 +38,29 @@ ENV DEBIAN_FRONTEND=noninteractive
 # their Debian 12 package names; their own dependencies come with them.
 RUN apt-get update -q && apt-get install -y -q --no-install-recommends \
       libgrpc++1.51 libprotobuf32 libabsl20220623 libspdlog1.10 libfmt9 \
-      libprometheus-cpp-core1.0 libprometheus-cpp-pull1.0 libcivetweb1 \
+      libprometheus-cpp-core1.0 libprometheus-cpp-pull1.0 libcivetweb1 libssl3 \
     && rm -rf /var/lib/apt/lists/* /var/cache/apt/* /var/log/apt /var/log/dpkg.log
 RUN useradd --system --uid 10001 --user-group --no-create-home \
-      --home-dir /nonexistent --shell /usr/sbin/nologin rotsync
+      --home-dir /nonexistent --shell /usr/sbin/nologin rotsync \
+    && install -d -o rotsync -g rotsync -m 0700 /var/lib/rotsync
 COPY --from=build /build/bin/rotsyncd /build/bin/rotsync /build/bin/rotsync-load /usr/local/bin/
+COPY docker/entrypoint.sh /usr/local/bin/rotsync-entrypoint
 USER rotsync:rotsync
+# Tokens are required: the key set rotsyncd verifies them with. Mount your
+# own JWK Set here (or set ROTSYNC_AUTH_KEYS to another path); when the file
+# is missing at start, the entrypoint generates a development key pair in
+# /var/lib/rotsync (docker/README.md says how to mint tokens with it).
+ENV ROTSYNC_AUTH_KEYS=/var/lib/rotsync/keys.jwks
+VOLUME /var/lib/rotsync
 # gRPC and Prometheus metrics (http://HOST:9464/metrics).
 EXPOSE 50051 9464
 # The gRPC health service, asked through the CLI: exit 0 only for SERVING
 # (rotsyncd turns NOT_SERVING as it begins to shut down).
 HEALTHCHECK --interval=10s --timeout=5s --start-period=5s --retries=3 \
   CMD ["rotsync", "health", "--server", "127.0.0.1:50051"]
-# Exec form: rotsyncd is PID 1 and receives SIGTERM itself (it drains its
-# streams, then exits 0). Listening on 0.0.0.0 inside the container, by
-# flag; replace CMD to pass other flags (rotsyncd --help).
-ENTRYPOINT ["rotsyncd"]
+# Exec form, and the entrypoint execs rotsyncd: it is PID 1 and receives
+# SIGTERM itself (it drains its streams, then exits 0). Listening on
+# 0.0.0.0 inside the container, by flag (allowed because tokens are
+# required); replace CMD to pass other flags (rotsyncd --help).
+ENTRYPOINT ["rotsync-entrypoint"]
 CMD ["--listen", "0.0.0.0:50051", "--metrics-listen", "0.0.0.0:9464"]

@@ -6,6 +6,12 @@
 #
 # (podman-compose takes the same commands.) The ports are published on
 # 127.0.0.1 only; publish them on other addresses deliberately.
+#
+# Tokens are required. At first start the image generates a development key
+# pair in the `rotsync-keys` volume (docker/README.md); mint a token with it:
+#   docker compose -f docker/compose.yaml exec rotsyncd rotsync token mint \
+#     --key /var/lib/rotsync/dev-backend.jwk --sub my-backend --role backend --ttl 1h
+# For production, mount your own JWK Set at /var/lib/rotsync/keys.jwks.
 name: rotsync
 
 services:
@@ -25,6 +31,8 @@ services:
     ulimits:
       nofile: {soft: 65536, hard: 65536}   # one descriptor per connection
     restart: unless-stopped
+    volumes:
+      - rotsync-keys:/var/lib/rotsync   # the key set (and the development key)
     # The image's HEALTHCHECK (rotsync health) marks it healthy.
 
   # A bounded load run: 1 room, 1,000 objects (a quarter turning), 20
@@ -32,16 +40,17 @@ services:
   load:
     image: localhost/rotsync:latest
     profiles: [load]
-    entrypoint: ["rotsync-load"]
+    # A backend token minted with the development key, then the run.
+    entrypoint: ["/bin/sh", "-c"]
     command:
-      - --server=rotsyncd:50051
-      - --metrics=rotsyncd:9464
-      - --rooms=1
-      - --objects=1000
-      - --turning=0.25
-      - --subscribers=20
-      - --duration=30
-      - --json=/tmp/load.json
+      - >-
+        token=$$(rotsync token mint --key /var/lib/rotsync/dev-backend.jwk
+        --sub compose-load --role backend --ttl 10m) || exit 1;
+        export ROTSYNC_TOKEN="$$token"; exec rotsync-load
+        --server=rotsyncd:50051 --metrics=rotsyncd:9464 --rooms=1 --objects=1000
+        --turning=0.25 --subscribers=20 --duration=30 --json=/tmp/load.json
+    volumes:
+      - rotsync-keys:/var/lib/rotsync:ro
     depends_on:
       rotsyncd:
         condition: service_healthy
@@ -56,3 +65,6 @@ services:
       - "127.0.0.1:9090:9090"
     depends_on:
       - rotsyncd
+
+volumes:
+  rotsync-keys:
