@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "rotsync/math/validate.h"
@@ -36,7 +37,17 @@ absl::StatusOr<math::Quat> parse_quaternion(const v1::Quaternion& q,
       math::quat_xyzw(static_cast<double>(q.x()), static_cast<double>(q.y()),
                       static_cast<double>(q.z()), static_cast<double>(q.w()));
   auto r = math::check_unit_quat(exact, "");
-  if (r.ok()) return *r;
+  if (r.ok()) {
+    // A quaternion that is unit to single precision (one the server sent,
+    // read back and sent again) keeps its bits: dividing by a norm of 1 +-
+    // an ulp and rounding to float again moves the last bit of some 1% of
+    // them, and a snap to the current orientation would then be a change.
+    if (std::abs(math::norm(exact) - 1.0) <=
+        2.0 * static_cast<double>(std::numeric_limits<float>::epsilon())) {
+      return math::canonical(exact);
+    }
+    return *r;
+  }
   // Checked again as written only to word the message; the verdict is the
   // exact value's (the two differ only within float rounding of the limit).
   auto written = math::check_unit_quat(

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -41,6 +42,33 @@ TEST(ParseQuaternion, NormalisesWithinToleranceAndCanonicalises) {
   auto negative = parse_quaternion(quat(0, 0, 0, -1), "q");
   ASSERT_TRUE(negative.ok());
   EXPECT_TRUE(quat_near(*negative, math::identity()));
+}
+
+// What the server sends (single-precision orientations) comes back with the
+// same bits: a snap to an orientation read from a frame is no change.
+TEST(ParseQuaternion, AQuaternionUnitToSinglePrecisionKeepsItsBits) {
+  std::mt19937 rng(11);
+  std::normal_distribution<float> g;
+  int kept = 0;
+  for (int i = 0; i < 100000; ++i) {
+    float c[4] = {g(rng), g(rng), g(rng), g(rng)};
+    const float n = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3]);
+    for (float& v : c) v /= n;  // unit, as far as float goes
+    v1::Quaternion q;
+    q.set_x(c[0]);
+    q.set_y(c[1]);
+    q.set_z(c[2]);
+    q.set_w(c[3]);
+    auto r = parse_quaternion(q, "q");
+    ASSERT_TRUE(r.ok());
+    const float sign = c[3] < 0 ? -1.0f : 1.0f;  // canonical: w >= 0
+    ASSERT_EQ(static_cast<float>(r->x), sign * c[0]);
+    ASSERT_EQ(static_cast<float>(r->y), sign * c[1]);
+    ASSERT_EQ(static_cast<float>(r->z), sign * c[2]);
+    ASSERT_EQ(static_cast<float>(r->w), sign * c[3]);
+    ++kept;
+  }
+  EXPECT_EQ(kept, 100000);
 }
 
 TEST(ParseQuaternion, RejectsFarFromUnit) {
