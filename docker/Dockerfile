@@ -4,15 +4,21 @@
 #   docker build -f docker/Dockerfile -t rotsync .        (from the checkout)
 #   podman build --format docker -f docker/Dockerfile -t rotsync .
 #
-# Stage 1 builds the three programs on debian:bookworm with the packages
-# `scripts/deps --build` installs. It does not run the tests again:
-# ./scripts/test ran them on the same tree before docker/verify builds this
-# image, and a second run in here doubled CI's time. Stage 2 has the runtime
-# libraries only and runs rotsyncd as an unprivileged user, with tokens
-# required (a development key is generated at first start when none is
-# given: docker/entrypoint.sh).
+# The programs come from one of two stages, chosen by the build argument
+# ROTSYNC_PROGRAMS:
+#   source (the default)  builds them on debian:bookworm with the packages
+#                         `scripts/deps --build` installs;
+#   host                  takes them from docker/host-bin/ in the context:
+#                         docker/verify puts there the programs the host
+#                         just built (on Debian 12 too) and tested, so CI
+#                         does not compile the same tree twice.
+# Neither runs the tests: ./scripts/test does, before docker/verify. The
+# runtime stage has the runtime libraries only and runs rotsyncd as an
+# unprivileged user, with tokens required (a development key pair is
+# generated at first start when none is given: docker/entrypoint.sh).
+ARG ROTSYNC_PROGRAMS=source
 
-FROM debian:bookworm AS build
+FROM debian:bookworm AS build-source
 ENV DEBIAN_FRONTEND=noninteractive
 # Certificates of a TLS-intercepting proxy between this build and npm, if
 # any: *.crt files put in docker/extra-ca/ (docker/verify copies the
@@ -30,7 +36,13 @@ COPY scripts/deps scripts/deps
 RUN ./scripts/deps --build
 COPY . .
 RUN ROTSYNC_BUILD_DIR=/build ./scripts/build -DROTSYNC_BUILD_TESTS=OFF \
-      -DROTSYNC_BUILD_BENCHMARKS=OFF
+      -DROTSYNC_BUILD_BENCHMARKS=OFF \
+    && mkdir /programs && cp /build/bin/rotsyncd /build/bin/rotsync /build/bin/rotsync-load /programs/
+
+FROM scratch AS build-host
+COPY docker/host-bin/ /programs/
+
+FROM build-${ROTSYNC_PROGRAMS} AS programs
 
 FROM debian:bookworm
 ENV DEBIAN_FRONTEND=noninteractive
@@ -43,7 +55,7 @@ RUN apt-get update -q && apt-get install -y -q --no-install-recommends \
 RUN useradd --system --uid 10001 --user-group --no-create-home \
       --home-dir /nonexistent --shell /usr/sbin/nologin rotsync \
     && install -d -o rotsync -g rotsync -m 0700 /var/lib/rotsync
-COPY --from=build /build/bin/rotsyncd /build/bin/rotsync /build/bin/rotsync-load /usr/local/bin/
+COPY --from=programs /programs/ /usr/local/bin/
 COPY docker/entrypoint.sh /usr/local/bin/rotsync-entrypoint
 USER rotsync:rotsync
 # Tokens are required: the key set rotsyncd verifies them with. Mount your
