@@ -57,10 +57,10 @@ absl::StatusOr<KeyFile> read_key_file(const std::string& path, std::string_view 
   if (!S_ISREG(st.st_mode)) return absl::InvalidArgumentError(what + "is not a regular file");
   KeyFile file;
   file.mode = static_cast<unsigned>(st.st_mode) & 07777u;
-  if ((st.st_mode & S_IWOTH) != 0) {
+  if ((st.st_mode & (S_IWGRP | S_IWOTH)) != 0) {
     return absl::FailedPreconditionError(
-        what + "is writable by other users (mode " + octal_mode(file.mode) +
-        "): anyone could put a key in it; chmod o-w it");
+        what + "is writable by its group or other users (mode " + octal_mode(file.mode) +
+        "): they could put a key in it; chmod go-w it");
   }
   if (static_cast<std::uint64_t>(st.st_size) > kMaxKeySetBytes) {
     return absl::InvalidArgumentError(what + "is " + std::to_string(st.st_size) +

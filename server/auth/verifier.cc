@@ -200,7 +200,8 @@ std::optional<TokenError> check_window(const ValidityWindow& window,
   const std::int64_t leeway = clamp_leeway(leeway_s);
   // The sums and differences are of claims (below 2^53) and the clamped
   // leeway, never of `now`, so that no value of `now` can overflow.
-  if (now_unix_s > window.expires_at + leeway) {
+  // RFC 7519 4.1.4: the current time MUST be before exp (plus the leeway).
+  if (now_unix_s >= window.expires_at + leeway) {
     return refusal(Failure::kExpired, "token expired at " +
                                           std::to_string(window.expires_at) + "; " +
                                           at_time(now_unix_s, leeway));

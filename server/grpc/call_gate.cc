@@ -213,7 +213,7 @@ std::optional<std::chrono::system_clock::time_point> CallGate::expiry(
 
 absl::Status CallGate::check_unexpired(const Caller& caller) {
   const std::int64_t exp = caller.principal->expires_at;
-  if (exp == 0 || now_unix_s() <= exp + deps_.config.auth_leeway.count()) return absl::OkStatus();
+  if (exp == 0 || now_unix_s() < exp + deps_.config.auth_leeway.count()) return absl::OkStatus();
   return refuse("expired", caller.principal->describe(), caller.peer, caller.method,
                 absl::UnauthenticatedError(
                     "the stream's token expired at " + std::to_string(exp) +

@@ -84,11 +84,11 @@ TEST_F(AuthenticatorTest, AHitExpires) {
   const std::int64_t exp = kNow + 3600;
   const std::int64_t leeway = auth.options().verify.leeway_s;
   ASSERT_TRUE(auth.verify(t, kNow).ok());
-  EXPECT_TRUE(auth.verify(t, exp + leeway).ok());
-  const Verified late = auth.verify(t, exp + leeway + 1);
+  EXPECT_TRUE(auth.verify(t, exp + leeway - 1).ok());
+  const Verified late = auth.verify(t, exp + leeway);
   EXPECT_FALSE(late.ok());
   EXPECT_EQ(late.failure, Failure::kExpired);
-  EXPECT_EQ(late.message, verify_token(*keys, t, exp + leeway + 1, {}).message);
+  EXPECT_EQ(late.message, verify_token(*keys, t, exp + leeway, {}).message);
   // Both later calls were answered from the cache, the refusal too.
   EXPECT_EQ(auth.stats().hits, 2u);
   EXPECT_EQ(auth.stats().misses, 1u);

@@ -45,11 +45,13 @@ TEST(ReadKeyFile, TooLarge) {
   EXPECT_TRUE(read_key_file(ok.path(), "p: ").ok());
 }
 
-TEST(ReadKeyFile, WorldWritable) {
-  const TempFile f("{}", 0666);
-  EXPECT_STATUS(read_key_file(f.path(), "p: "), absl::StatusCode::kFailedPrecondition,
-                "p: is writable by other users (mode 0666): anyone could put a key in it; "
-                "chmod o-w it");
+TEST(ReadKeyFile, WritableByGroupOrOthers) {
+  for (const unsigned mode : {0666u, 0620u, 0602u}) {
+    const TempFile f("{}", mode);
+    EXPECT_STATUS(read_key_file(f.path(), "p: "), absl::StatusCode::kFailedPrecondition,
+                  "p: is writable by its group or other users (mode " + octal_mode(mode) +
+                      "): they could put a key in it; chmod go-w it");
+  }
 }
 
 TEST(ReadKeyFile, PermissionDenied) {

@@ -265,8 +265,8 @@ TEST(KeySetLoad, RefusesWorldWritableFiles) {
   const TempFile f(jwks({ed_public_jwk("e")}), 0666);
   EXPECT_STATUS(KeySet::load(f.path()), absl::StatusCode::kFailedPrecondition,
                 "token key file '" + f.path() +
-                    "': is writable by other users (mode 0666): anyone could put a key in "
-                    "it; chmod o-w it");
+                    "': is writable by its group or other users (mode 0666): they could put "
+                    "a key in it; chmod go-w it");
 }
 
 TEST(KeySetLoad, NamesThePathInErrors) {

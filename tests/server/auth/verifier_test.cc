@@ -326,24 +326,24 @@ TEST_F(VerifyTest, PayloadMustBeAJsonObject) {
 
 TEST_F(VerifyTest, Expiry) {
   json c = good_claims();
-  // Accepted while now <= exp + leeway.
-  c["exp"] = kNow - options.leeway_s;
+  // Accepted while now < exp + leeway (RFC 7519 4.1.4: before exp).
+  c["exp"] = kNow - options.leeway_s + 1;
   c["iat"] = kNow - 3600;
   EXPECT_TRUE(with_claims(c).ok()) << with_claims(c).message;
-  c["exp"] = kNow - options.leeway_s - 1;
+  c["exp"] = kNow - options.leeway_s;
   EXPECT_CLAIMS_REFUSED(c, Failure::kExpired,
-                        "token expired at 1699999969; the server's time is 1700000000 "
+                        "token expired at 1699999970; the server's time is 1700000000 "
                         "(leeway 30 s)");
   options.leeway_s = 0;
-  c["exp"] = kNow;
+  c["exp"] = kNow + 1;
   EXPECT_TRUE(with_claims(c).ok());
-  c["exp"] = kNow - 1;
+  c["exp"] = kNow;
   EXPECT_CLAIMS_REFUSED(c, Failure::kExpired,
-                        "token expired at 1699999999; the server's time is 1700000000 "
+                        "token expired at 1700000000; the server's time is 1700000000 "
                         "(leeway 0 s)");
   options.leeway_s = -5;  // taken as 0
   EXPECT_CLAIMS_REFUSED(c, Failure::kExpired,
-                        "token expired at 1699999999; the server's time is 1700000000 "
+                        "token expired at 1700000000; the server's time is 1700000000 "
                         "(leeway 0 s)");
 }
 
@@ -415,12 +415,12 @@ TEST_F(VerifyTest, NumericDates) {
                                 "' must be a NumericDate: unix seconds from 0 to 2^53 - 1");
     }
   }
-  // Fractions are floored: exp = now - leeway + 0.9 is now - leeway.
+  // Fractions are floored: exp = now - leeway + 1.9 is now - leeway + 1.
   c["iat"] = kNow - 3600;
-  c["exp"] = static_cast<double>(kNow - 30) + 0.9;
+  c["exp"] = static_cast<double>(kNow - 29) + 0.9;
   EXPECT_TRUE(with_claims(c).ok());
-  EXPECT_EQ(accepted(c).expires_at, kNow - 30);
-  c["exp"] = static_cast<double>(kNow - 30) - 0.1;
+  EXPECT_EQ(accepted(c).expires_at, kNow - 29);
+  c["exp"] = static_cast<double>(kNow - 29) - 0.1;
   EXPECT_EQ(with_claims(c).failure, Failure::kExpired);
   // The largest NumericDate is read (and then fails the lifetime cap).
   c["exp"] = (std::int64_t{1} << 53) - 1;
@@ -607,8 +607,8 @@ TEST_F(VerifyTest, OtherClaimsAreIgnored) {
 TEST(CheckWindow, TheTimeRulesAlone) {
   const ValidityWindow w{kNow - 10, std::nullopt, kNow + 100};
   EXPECT_FALSE(check_window(w, kNow, 30).has_value());
-  EXPECT_FALSE(check_window(w, kNow + 130, 30).has_value());
-  EXPECT_EQ(check_window(w, kNow + 131, 30)->failure, Failure::kExpired);
+  EXPECT_FALSE(check_window(w, kNow + 129, 30).has_value());
+  EXPECT_EQ(check_window(w, kNow + 130, 30)->failure, Failure::kExpired);
   EXPECT_EQ(check_window(w, kNow - 41, 30)->failure, Failure::kNotYetValid);
   const ValidityWindow nbf{kNow - 10, kNow + 50, kNow + 100};
   EXPECT_EQ(check_window(nbf, kNow, 30)->failure, Failure::kNotYetValid);

@@ -212,9 +212,9 @@ TEST_F(TrustTest, ATokenIsRefusedOnceItExpiresEvenFromTheCache) {
   ASSERT_TRUE(create_room(backend_, "r").ok());
   const std::string shortlived = token("alice", auth::Role::kPlayer, {"r"}, {}, 10);
   EXPECT_TRUE(get_room(shortlived, "r").ok());  // verified and cached
-  clock_.advance(std::chrono::seconds(10));
-  EXPECT_TRUE(get_room(shortlived, "r").ok());  // exp itself is still valid
-  clock_.advance(std::chrono::seconds(1));
+  clock_.advance(std::chrono::seconds(9));
+  EXPECT_TRUE(get_room(shortlived, "r").ok());  // the last second before exp
+  clock_.advance(std::chrono::seconds(1));  // exp itself is past (RFC 7519 4.1.4)
   const ::grpc::Status s = get_room(shortlived, "r");
   EXPECT_EQ(s.error_code(), StatusCode::UNAUTHENTICATED);
   EXPECT_NE(s.error_message().find("expired"), std::string::npos) << s.error_message();
