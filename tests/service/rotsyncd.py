@@ -111,6 +111,15 @@ class Rotsyncd:
         self._stderr.seek(0)
         return self._stderr.read().decode(errors="replace")
 
+    def wait_stderr(self, text, timeout=5.0):
+        """Waits (bounded) until rotsyncd's stderr contains `text`, or
+        matches it when it is a compiled pattern; returns the stderr."""
+        def found():
+            err = self.stderr()
+            hit = text.search(err) if hasattr(text, "search") else text in err
+            return err if hit else None
+        return wait_for(found, timeout, f"{text!r} in rotsyncd's stderr")
+
     def channel(self, credentials=None, token=None, target=None, wait=True, **options):
         """A new channel (its own connection). `credentials`: TLS channel
         credentials (plaintext without); `token`: every call carries
@@ -171,6 +180,21 @@ class Rotsyncd:
         if self.proc and self.proc.stdout:
             self.proc.stdout.close()
         self._stderr.close()
+
+
+def run_rotsyncd(*flags, timeout=10.0, env=None):
+    """Runs rotsyncd until it exits (for settings it must refuse), on
+    127.0.0.1:0 unless `flags` say otherwise; returns the CompletedProcess
+    (text). Kills it and fails if it is still running after `timeout`."""
+    environment = {"PATH": "/usr/bin:/bin"}
+    environment.update(env or {})
+    args = [ROTSYNCD, "--listen", "127.0.0.1:0", "--metrics-listen", "127.0.0.1:0", *flags]
+    try:
+        return subprocess.run(args, capture_output=True, text=True, timeout=timeout,
+                              env=environment)
+    except subprocess.TimeoutExpired as e:
+        raise AssertionError(f"rotsyncd {flags} still running after {timeout} s "
+                             f"(it should have refused to start)\n{e.stderr}")
 
 
 class BearerToken(grpc.UnaryUnaryClientInterceptor, grpc.UnaryStreamClientInterceptor,

@@ -111,3 +111,36 @@ def tamper_signature(token):
     raw = bytearray(base64.urlsafe_b64decode(s + "=" * (-len(s) % 4)))
     raw[len(raw) // 2] ^= 0x01
     return f"{h}.{p}.{b64url(bytes(raw))}"
+
+
+# --- forgeries (test_auth.py) ---
+
+def public_pem(key):
+    """The PEM (SubjectPublicKeyInfo) of an Ed25519Key's public half."""
+    return key.private.public_key().public_bytes(
+        serialization.Encoding.PEM, serialization.PublicFormat.SubjectPublicKeyInfo)
+
+
+def hs256_by_hand(claims_dict, secret, headers):
+    """An HS256 JWS computed here with hmac, for secrets python3-jwt refuses
+    to use as HMAC keys (a PEM public key: the algorithm-confusion attack)."""
+    import hashlib
+    import hmac
+    h = b64url(json.dumps(headers).encode())
+    p = b64url(json.dumps(claims_dict).encode())
+    mac = hmac.new(secret, f"{h}.{p}".encode(), hashlib.sha256).digest()
+    return f"{h}.{p}.{b64url(mac)}"
+
+
+def signed_by(unsigned_token, key):
+    """`header.payload.` (e.g. from unsigned()) with a real Ed25519 signature
+    of `header.payload` by `key`, whatever its header says."""
+    h, p, _ = unsigned_token.split(".")
+    return f"{h}.{p}.{b64url(key.private.sign(f'{h}.{p}'.encode()))}"
+
+
+def secret_parts(token):
+    """The token and its payload and signature segments (those of at least
+    16 characters): what a log must never show."""
+    parts = [token] + token.split(".")[1:]
+    return [s for s in parts if len(s) >= 16]
