@@ -197,6 +197,36 @@ def run_rotsyncd(*flags, timeout=10.0, env=None):
                              f"(it should have refused to start)\n{e.stderr}")
 
 
+def start_outcome(*flags, timeout=10.0):
+    """Starts rotsyncd (127.0.0.1:0 unless `flags` say otherwise) and returns
+    (exit code, stdout, stderr) once it exits, or (None, ready line, stderr)
+    once it is ready (then it is stopped at once): a refusal to start that
+    does not happen fails fast instead of hanging."""
+    with tempfile.TemporaryFile() as err:
+        proc = subprocess.Popen([ROTSYNCD, "--listen", "127.0.0.1:0", "--metrics-listen",
+                                 "127.0.0.1:0", *flags], stdout=subprocess.PIPE, stderr=err,
+                                env={"PATH": "/usr/bin:/bin"})
+        try:
+            readable, _, _ = select.select([proc.stdout], [], [], timeout)
+            if not readable:
+                raise AssertionError(f"rotsyncd {flags}: neither ready nor exited in {timeout} s")
+            out = proc.stdout.readline().decode()
+            if out:  # the ready line: it started
+                assert '"ready"' in out, out
+                proc.send_signal(signal.SIGTERM)
+                proc.wait(timeout=10)
+                code = None
+            else:  # end of file: it is exiting
+                code = proc.wait(timeout=10)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait(timeout=10)
+            proc.stdout.close()
+        err.seek(0)
+        return code, out, err.read().decode(errors="replace")
+
+
 class BearerToken(grpc.UnaryUnaryClientInterceptor, grpc.UnaryStreamClientInterceptor,
                   grpc.StreamUnaryClientInterceptor, grpc.StreamStreamClientInterceptor):
     """Adds `authorization: Bearer <token>` to every call of a channel

@@ -21,7 +21,8 @@ import grpc
 
 from rotsyncd import (ROTSYNCD, BearerToken, FrameReader, Rotsyncd, ServerTestCase,
                       angle_between, axis_angle_quat, health_pb2, health_pb2_grpc, metric, pb, pb_grpc, q, qt,
-                      reflection_pb2, reflection_pb2_grpc, run_rotsyncd, wait_for)
+                      reflection_pb2, reflection_pb2_grpc, run_rotsyncd, start_outcome,
+                      wait_for)
 from tokens import (Ed25519Key, HmacKey, b64url, claims, hs256_by_hand, mint, public_pem,
                     secret_parts, signed_by, tamper_payload, tamper_signature, unsigned,
                     write_jwks)
@@ -40,36 +41,6 @@ def target(angle, axis=(0, 1, 0)):
 
 def ot(object_id, angle, axis=(0, 1, 0)):
     return pb.ObjectTarget(object_id=object_id, target=target(angle, axis))
-
-
-def start_outcome(*flags, timeout=10.0):
-    """Starts rotsyncd (127.0.0.1:0 unless `flags` say otherwise) and returns
-    (exit code, stdout, stderr) once it exits, or (None, ready line, stderr)
-    once it is ready (then it is stopped at once): a refusal to start that
-    does not happen fails fast instead of hanging."""
-    with tempfile.TemporaryFile() as err:
-        proc = subprocess.Popen([ROTSYNCD, "--listen", "127.0.0.1:0", "--metrics-listen",
-                                 "127.0.0.1:0", *flags], stdout=subprocess.PIPE, stderr=err,
-                                env={"PATH": "/usr/bin:/bin"})
-        try:
-            readable, _, _ = select.select([proc.stdout], [], [], timeout)
-            if not readable:
-                raise AssertionError(f"rotsyncd {flags}: neither ready nor exited in {timeout} s")
-            out = proc.stdout.readline().decode()
-            if out:  # the ready line: it started
-                assert '"ready"' in out, out
-                proc.send_signal(signal.SIGTERM)
-                proc.wait(timeout=10)
-                code = None
-            else:  # end of file: it is exiting
-                code = proc.wait(timeout=10)
-        finally:
-            if proc.poll() is None:
-                proc.kill()
-                proc.wait(timeout=10)
-            proc.stdout.close()
-        err.seek(0)
-        return code, out, err.read().decode(errors="replace")
 
 
 class Requests:
@@ -818,6 +789,9 @@ class StreamExpiryTest(AuthCase):
             r"UNAUTHENTICATED \(expired\)"), timeout=2)
 
     def test_sync_refreshed_token_keeps_it_going(self):
+        self.assertIn("bearer_token", pb.SyncRequest.DESCRIPTOR.fields_by_name)
+        self.assertEqual(pb.SyncRequest.DESCRIPTOR.fields_by_name["bearer_token"]
+                         .containing_oneof.name, "kind")
         token, exp = self.short()
         requests, reader = self.open_sync(self.stub_as(token))
         requests.put(pb.SyncRequest(subscribe=pb.SubscribeRequest(room_id=self.rid)))
