@@ -24,6 +24,7 @@ set(_tests
   "service_slow_subscriber|test_slow_subscriber.py|service|120"
   "service_hostile|test_hostile.py|service|120"
   "service_auth|test_auth.py|service|180"
+  "service_tls|test_tls.py|service|120"
   "service_soak|test_soak.py|soak|900")
 foreach(_t IN LISTS _tests)
   string(REPLACE "|" ";" _f "${_t}")
