@@ -80,7 +80,9 @@ class AuthCase(ServerTestCase):
         cls.hs = HmacKey("hs-1")
         write_jwks(cls.keys_path, cls.ed, cls.hs)
         cls.sent = []
-        cls.server = Rotsyncd(*cls.BASE_FLAGS, "--auth-keys", cls.keys_path, *cls.FLAGS).start()
+        # Debug: the more the server writes, the more the token check covers.
+        cls.server = Rotsyncd(*cls.BASE_FLAGS, "--auth-keys", cls.keys_path, "--log-level",
+                              "debug", *cls.FLAGS).start()
         cls.backend_token = cls.remember(mint(cls.ed, sub="game-backend", role="backend"))
         cls.stub = cls.server.stub(cls.server.channel(token=cls.backend_token))
         # One connection without credentials; stub_as() adds a token per call.
@@ -151,11 +153,15 @@ class AuthCase(ServerTestCase):
                          f"{FAILURES}{{reason={reason!r}}} not counted once for: {details}")
         return details
 
-    def assertStreamRefused(self, code, reader, contains=(), before=None, timeout=5.0):
+    def assertStreamRefused(self, code, reader, contains=(), before=None, timeout=5.0,
+                            frameless=False):
         """A stream (FrameReader) ends with `code` and `contains`, and
-        nothing changed since `before` (a state(), when given)."""
+        nothing changed since `before` (a state(), when given); `frameless`:
+        it delivered no frame at all."""
         got, details = reader.wait_end(timeout)
         self.assertEqual(got, code, details)
+        if frameless:
+            self.assertEqual(reader.frames.qsize(), 0, "a refused stream delivered frames")
         for text in contains:
             self.assertIn(text, details)
         self.assertClean(details)
@@ -189,7 +195,7 @@ class TokenTest(AuthCase):
 
     LEEWAY = 5
     FLAGS = ("--auth-issuers", "test-backend,second-backend", "--auth-max-ttl", "1h",
-             "--auth-leeway", f"{LEEWAY}s", "--log-level", "debug")
+             "--auth-leeway", f"{LEEWAY}s")
 
     def setUp(self):
         self.rid = self.room()
@@ -270,7 +276,7 @@ class TokenTest(AuthCase):
         self.assertRefused(UNAUTH, "missing", self.anonymous.ListRooms, pb.ListRoomsRequest(),
                            ["no credentials"])
         reader = self.subscribe(self.rid, stub=self.anonymous)
-        self.assertStreamRefused(UNAUTH, reader, ["no credentials"])
+        self.assertStreamRefused(UNAUTH, reader, ["no credentials"], frameless=True)
         self.assertEqual(self.count("missing"), before + 5)
 
     def test_expired(self):
@@ -290,6 +296,19 @@ class TokenTest(AuthCase):
         iat = int(time.time()) + 60
         self.assertTokenRefused(self.token(sub="alice", rooms=[self.rid], iat=iat),
                                 "not_yet_valid", ["issued in the future", str(iat)])
+
+    def test_stream_ends_at_exp_plus_leeway(self):
+        """A token expired less than the leeway ago opens a stream, which
+        ends at exp + leeway (not at once, not never)."""
+        exp = int(time.time()) - 2
+        token = self.token(sub="alice", rooms=[self.rid], iat=exp - 60, ttl=60)
+        reader = self.subscribe_as(self.stub_as(token), self.rid)
+        self.assertEqual(reader.next().kind, pb.FRAME_KIND_SNAPSHOT)
+        code, details = reader.wait_end(timeout=exp + self.LEEWAY - time.time() + 3)
+        ended = time.time()
+        self.assertEqual(code, UNAUTH, details)
+        self.assertIn("expired", details)
+        self.assertGreaterEqual(ended, exp + self.LEEWAY - 0.25)
 
     def test_nbf_within_leeway_accepted(self):
         self.assertAccepted(self.token(sub="alice", rooms=[self.rid],
@@ -395,6 +414,14 @@ class TokenTest(AuthCase):
         del no_sub["sub"]
         self.assertTokenRefused(self.remember(self.ed.sign(no_sub)), "bad_claims",
                                 ["'sub'", "required"])
+        for sub, words in (("", ["'sub'", "empty"]), ("x" * 129, ["'sub'", "129", "128"]),
+                           ("ali\x07ce", ["'sub'", "control"])):
+            with self.subTest(sub=sub[:10]):
+                self.assertTokenRefused(self.token(sub=sub, rooms=[self.rid]), "bad_claims",
+                                        words)
+        self.assertAccepted(self.token(sub="x" * 128, rooms=[self.rid], own=["alice"]), 0.35)
+        self.assertTokenRefused(self.token(sub="alice", rooms="r1"), "bad_claims",
+                                ["'rooms'"])
         self.assertTokenRefused(self.remember("!!!." + self.token(sub="alice").split(".", 1)[1]),
                                 "malformed", ["header", "base64url"])
         big = self.token(sub="alice", rooms=[self.rid], pad="x" * 5000)
@@ -561,10 +588,12 @@ class PolicyTest(AuthCase):
                            words + ["message 0"], timeout=10)
         before = self.state(*self.rooms)
         n = self.count("permission_denied")
-        self.assertStreamRefused(DENIED, self.subscribe_as(self.alice, r2), words, before=before)
+        self.assertStreamRefused(DENIED, self.subscribe_as(self.alice, r2), words, before=before,
+                                 frameless=True)
         requests, reader = self.open_sync(self.alice)
         requests.put(pb.SyncRequest(subscribe=pb.SubscribeRequest(room_id=r2)))
-        self.assertStreamRefused(DENIED, reader, words + ["message 0"], before=before)
+        self.assertStreamRefused(DENIED, reader, words + ["message 0"], before=before,
+                                 frameless=True)
         self.assertEqual(self.count("permission_denied"), n + 2)
         # A room that does not exist, outside the token: refused, not NOT_FOUND.
         self.assertRefused(DENIED, "permission_denied", self.alice.GetRoom,
@@ -681,13 +710,14 @@ class PolicyTest(AuthCase):
         requests, sync = self.open_sync(spec)
         requests.put(pb.SyncRequest(subscribe=pb.SubscribeRequest(room_id=self.rid)))
         requests.put(pb.SyncRequest(targets=pb.SyncTargets(targets=[ot("a", 0.4)])))
-        self.assertStreamRefused(DENIED, sync, words + ["call Sync"], before=before)
+        self.assertStreamRefused(DENIED, sync, words + ["call Sync"], before=before,
+                                 frameless=True)
         self.assertEqual(self.count("permission_denied"), n + 1)
-        self.assertEqual(sync.frames.qsize(), 0)
         # Outside its rooms, not even reads.
         self.assertRefused(DENIED, "permission_denied", spec.GetRoom,
                            pb.GetRoomRequest(room_id=self.rid2), [f"'{self.rid2}'"])
-        self.assertStreamRefused(DENIED, self.subscribe_as(spec, self.rid2), [f"'{self.rid2}'"])
+        self.assertStreamRefused(DENIED, self.subscribe_as(spec, self.rid2), [f"'{self.rid2}'"],
+                                 frameless=True)
         for method, request in self.backend_only_calls():
             with self.subTest(method):
                 self.assertRefused(DENIED, "permission_denied", getattr(spec, method), request,
@@ -1168,8 +1198,13 @@ class RefusalLogTest(AuthCase):
                 stub.GetRoom(pb.GetRoomRequest(room_id=self.rid))
             except grpc.RpcError:
                 pass
+        t0 = time.monotonic()
         for _ in range(60):
             refuse()
+        first = [l for l in self.server.wait_stderr("refused GetRoom").splitlines()
+                 if "refused GetRoom" in l]
+        elapsed = time.monotonic() - t0
+        self.assertLessEqual(len(first), 20 + 10 * elapsed + 1, f"{elapsed:.2f} s")
 
         def summary():
             m = re.search(r"\(and (\d+) more refusals not logged\)", self.server.stderr())
