@@ -20,9 +20,9 @@ import unittest
 import grpc
 
 from rotsyncd import (ROTSYNCD, BearerToken, FrameReader, Rotsyncd, ServerTestCase,
-                      angle_between, axis_angle_quat, health_pb2, health_pb2_grpc, metric, pb, pb_grpc, q, qt,
-                      reflection_pb2, reflection_pb2_grpc, run_rotsyncd, start_outcome,
-                      wait_for)
+                      angle_between, axis_angle_quat, health_pb2, health_pb2_grpc, metric, pb,
+                      pb_grpc, q, qt, reflection_pb2, reflection_pb2_grpc, run_rotsyncd,
+                      start_outcome, wait_for)
 from tokens import (Ed25519Key, HmacKey, b64url, claims, hs256_by_hand, mint, public_pem,
                     secret_parts, signed_by, tamper_payload, tamper_signature, unsigned,
                     write_jwks)

@@ -156,12 +156,11 @@ class TlsCase(ServerTestCase):
 class MutualTlsTest(TlsCase):
     """--tls-client-auth require: a client certificate in every handshake."""
 
-    TLS_FLAGS = ("--tls-client-ca", "@ca", "--tls-client-auth", "require",
-                 "--auth-backend-principals", "game-server", "--tls-reload-interval", "1s")
-
     @classmethod
     def setUpClass(cls):
-        cls.TLS_FLAGS = tuple(PKI.ca.cert if f == "@ca" else f for f in cls.TLS_FLAGS)
+        cls.TLS_FLAGS = ("--tls-client-ca", PKI.ca.cert, "--tls-client-auth", "require",
+                         "--auth-backend-principals", "game-server", "--tls-reload-interval",
+                         "1s")
         cls.sent = []
         cls.server = Rotsyncd(*cls.BASE_FLAGS, "--tls-cert", PKI.server.cert, "--tls-key",
                               PKI.server.key, "--auth-keys", PKI.keys, *cls.TLS_FLAGS).start()
