@@ -111,6 +111,15 @@ class Rotsyncd:
         self._stderr.seek(0)
         return self._stderr.read().decode(errors="replace")
 
+    def wait_stderr(self, text, timeout=5.0):
+        """Waits (bounded) until rotsyncd's stderr contains `text`, or
+        matches it when it is a compiled pattern; returns the stderr."""
+        def found():
+            err = self.stderr()
+            hit = text.search(err) if hasattr(text, "search") else text in err
+            return err if hit else None
+        return wait_for(found, timeout, f"{text!r} in rotsyncd's stderr")
+
     def channel(self, credentials=None, token=None, target=None, wait=True, **options):
         """A new channel (its own connection). `credentials`: TLS channel
         credentials (plaintext without); `token`: every call carries
@@ -171,6 +180,51 @@ class Rotsyncd:
         if self.proc and self.proc.stdout:
             self.proc.stdout.close()
         self._stderr.close()
+
+
+def run_rotsyncd(*flags, timeout=10.0, env=None):
+    """Runs rotsyncd until it exits (for settings it must refuse), on
+    127.0.0.1:0 unless `flags` say otherwise; returns the CompletedProcess
+    (text). Kills it and fails if it is still running after `timeout`."""
+    environment = {"PATH": "/usr/bin:/bin"}
+    environment.update(env or {})
+    args = [ROTSYNCD, "--listen", "127.0.0.1:0", "--metrics-listen", "127.0.0.1:0", *flags]
+    try:
+        return subprocess.run(args, capture_output=True, text=True, timeout=timeout,
+                              env=environment)
+    except subprocess.TimeoutExpired as e:
+        raise AssertionError(f"rotsyncd {flags} still running after {timeout} s "
+                             f"(it should have refused to start)\n{e.stderr}")
+
+
+def start_outcome(*flags, timeout=10.0):
+    """Starts rotsyncd (127.0.0.1:0 unless `flags` say otherwise) and returns
+    (exit code, stdout, stderr) once it exits, or (None, ready line, stderr)
+    once it is ready (then it is stopped at once): a refusal to start that
+    does not happen fails fast instead of hanging."""
+    with tempfile.TemporaryFile() as err:
+        proc = subprocess.Popen([ROTSYNCD, "--listen", "127.0.0.1:0", "--metrics-listen",
+                                 "127.0.0.1:0", *flags], stdout=subprocess.PIPE, stderr=err,
+                                env={"PATH": "/usr/bin:/bin"})
+        try:
+            readable, _, _ = select.select([proc.stdout], [], [], timeout)
+            if not readable:
+                raise AssertionError(f"rotsyncd {flags}: neither ready nor exited in {timeout} s")
+            out = proc.stdout.readline().decode()
+            if out:  # the ready line: it started
+                assert '"ready"' in out, out
+                proc.send_signal(signal.SIGTERM)
+                proc.wait(timeout=10)
+                code = None
+            else:  # end of file: it is exiting
+                code = proc.wait(timeout=10)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait(timeout=10)
+            proc.stdout.close()
+        err.seek(0)
+        return code, out, err.read().decode(errors="replace")
 
 
 class BearerToken(grpc.UnaryUnaryClientInterceptor, grpc.UnaryStreamClientInterceptor,
