@@ -23,6 +23,7 @@ set(_tests
   "service_lifecycle|test_lifecycle.py|service|120"
   "service_slow_subscriber|test_slow_subscriber.py|service|120"
   "service_hostile|test_hostile.py|service|120"
+  "service_limits|test_limits.py|service|120"
   "service_soak|test_soak.py|soak|900")
 foreach(_t IN LISTS _tests)
   string(REPLACE "|" ";" _f "${_t}")
