@@ -24,6 +24,7 @@ set(_tests
   "service_slow_subscriber|test_slow_subscriber.py|service|120"
   "service_hostile|test_hostile.py|service|120"
   "service_limits|test_limits.py|service|120"
+  "service_http2|test_http2.py|service|120"
   "service_soak|test_soak.py|soak|900")
 foreach(_t IN LISTS _tests)
   string(REPLACE "|" ";" _f "${_t}")
