@@ -25,6 +25,8 @@ set(_tests
   "service_hostile|test_hostile.py|service|120"
   "service_auth|test_auth.py|service|180"
   "service_tls|test_tls.py|service|120"
+  "service_limits|test_limits.py|service|120"
+  "service_http2|test_http2.py|service|120"
   "service_soak|test_soak.py|soak|900")
 foreach(_t IN LISTS _tests)
   string(REPLACE "|" ";" _f "${_t}")
