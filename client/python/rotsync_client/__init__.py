@@ -6,9 +6,11 @@ See client/python/README.md; the conventions are those of
 proto/rotsync/v1/rotsync.proto (quaternions (x, y, z, w), radians unless
 degrees=True, right-handed, +Z forward for look-at).
 """
+from .auth import PlaintextTokenError, is_loopback_target, tls_files
 from .client import Client
 from .errors import (AlreadyExistsError, InvalidArgumentError, NotFoundError,
-                     ResourceExhaustedError, RotsyncError, UnavailableError)
+                     PermissionDeniedError, ResourceExhaustedError, RotsyncError,
+                     UnauthenticatedError, UnavailableError)
 from .room_state import RoomState
 from .streams import Subscription, SyncStream, TargetPusher
 from .targets import Target
@@ -19,4 +21,6 @@ __all__ = [
     "RoomInfo",
     "Subscription", "SyncStream", "TargetPusher", "RotsyncError", "InvalidArgumentError",
     "NotFoundError", "AlreadyExistsError", "ResourceExhaustedError", "UnavailableError",
+    "UnauthenticatedError", "PermissionDeniedError", "PlaintextTokenError", "tls_files",
+    "is_loopback_target",
 ]

@@ -7,6 +7,10 @@
         with c.subscribe("arena") as frames:
             for frame in frames: ...
 
+    # A server with authentication: TLS and a bearer token (or a callable
+    # returning one, asked again for every call and stream start).
+    Client("rotsync.example:50051", root_certificates=ca_pem, token=mint)
+
 Every call takes an optional `timeout` (seconds; default the client's,
 10 s) and raises RotsyncError on failure. One Client holds one channel;
 it is thread-safe, as gRPC channels are.
@@ -14,21 +18,87 @@ it is thread-safe, as gRPC channels are.
 import grpc
 
 from ._stubs import health_pb2, health_pb2_grpc, pb, pb_grpc
+from .auth import bearer_metadata, is_loopback_target, refuse_plaintext_token, token_source
 from .errors import from_rpc_error
 from .streams import Subscription, SyncStream, TargetPusher, object_targets
 from .targets import quaternion_message
 from .types import ObjectInfo, RoomInfo, quat_tuple
 
 
+def _pem(value, name):
+    if value is None or isinstance(value, bytes):
+        return value
+    if isinstance(value, str):
+        return value.encode()
+    raise TypeError(f"{name} must be PEM bytes or str, not {type(value).__name__}")
+
+
 class Client:
-    def __init__(self, target, timeout=10.0, channel=None, options=()):
-        """`target` is HOST:PORT (plaintext; pass `channel` for TLS or other
-        options)."""
-        self._channel = channel or grpc.insecure_channel(target, options=list(options))
-        self._owns_channel = channel is None
+    def __init__(self, address, timeout=10.0, channel=None, options=(), *,
+                 root_certificates=None, private_key=None, certificate_chain=None, tls=None,
+                 token=None, allow_plaintext_token=False):
+        """`address` is HOST:PORT (or any gRPC target: dns:///..., unix:...).
+
+        TLS: `root_certificates` (PEM, bytes or str: the CAs the server's
+        certificate is checked against), and for mTLS `private_key` and
+        `certificate_chain` (the client's); tls=True with none of them uses
+        the system's roots. tls_files() reads them from files. Without any,
+        the channel is plaintext.
+
+        `token`: a bearer token (str) or a callable returning one, called
+        for every call and every stream start; sent as `authorization:
+        Bearer <token>` metadata. A token is refused (PlaintextTokenError,
+        before connecting) on a plaintext channel to an address that is not
+        loopback, unless allow_plaintext_token=True.
+
+        `channel`: a grpc.Channel of your own instead (see from_channel);
+        `address` then only serves that check. `options`: grpc channel
+        options for the channel made here."""
+        material = (root_certificates, private_key, certificate_chain)
+        if (private_key is None) != (certificate_chain is None):
+            raise ValueError("mTLS needs both private_key and certificate_chain")
+        if tls is None:
+            tls = any(m is not None for m in material)
+        elif not tls and any(m is not None for m in material):
+            raise ValueError("tls=False with TLS material (root_certificates, private_key, "
+                             "certificate_chain)")
+        if channel is not None and any(m is not None for m in material):
+            raise ValueError("pass TLS material or a channel, not both "
+                             "(a channel brings its own credentials)")
+        self._token = token_source(token)
+        if self._token is not None and not tls and not allow_plaintext_token and \
+                not is_loopback_target(address):
+            refuse_plaintext_token(address)
+        if channel is None:
+            if tls:
+                credentials = grpc.ssl_channel_credentials(
+                    root_certificates=_pem(root_certificates, "root_certificates"),
+                    private_key=_pem(private_key, "private_key"),
+                    certificate_chain=_pem(certificate_chain, "certificate_chain"))
+                channel = grpc.secure_channel(address, credentials, options=list(options))
+            else:
+                channel = grpc.insecure_channel(address, options=list(options))
+            self._owns_channel = True
+        else:
+            self._owns_channel = False
+        self._channel = channel
         self._stub = pb_grpc.RotsyncServiceStub(self._channel)
         self._health = health_pb2_grpc.HealthStub(self._channel)
         self.timeout = timeout
+        self.tls = bool(tls)
+
+    @classmethod
+    def from_channel(cls, channel, *, address=None, tls=False, token=None,
+                     allow_plaintext_token=False, timeout=10.0):
+        """A Client over a grpc.Channel you made (its credentials, options,
+        interceptors); close() leaves the channel open. gRPC does not tell
+        whether a channel is TLS, so with a token say so: tls=True for a
+        grpc.secure_channel; otherwise `address` (the channel's target)
+        must be loopback, or allow_plaintext_token=True."""
+        if token is not None and address is None and not tls and not allow_plaintext_token:
+            refuse_plaintext_token("an unknown address (from_channel without address)")
+        return cls(address, timeout, channel=channel, tls=tls, token=token,
+                   allow_plaintext_token=allow_plaintext_token)
 
     def close(self):
         if self._owns_channel:
@@ -47,9 +117,14 @@ class Client:
         except grpc.FutureTimeoutError:
             raise TimeoutError(f"not connected within {timeout} s") from None
 
+    def _metadata(self):
+        """The call metadata: the token, asked for again (if it is a callable)."""
+        return bearer_metadata(self._token)
+
     def _call(self, method, request, timeout):
         try:
-            return method(request, timeout=self.timeout if timeout is None else timeout)
+            return method(request, timeout=self.timeout if timeout is None else timeout,
+                          metadata=self._metadata())
         except grpc.RpcError as e:
             raise from_rpc_error(e) from None
 
@@ -137,7 +212,7 @@ class Client:
 
     def push_targets(self, room_id):
         """A TargetPusher (PushTargets stream): send() targets, close()."""
-        return TargetPusher(self._stub, room_id)
+        return TargetPusher(self._stub, room_id, self._metadata())
 
     # Streams.
     def subscribe(self, room_id, object_ids=(), euler_sequence=""):
@@ -146,13 +221,14 @@ class Client:
         frames also carry Euler angles in degrees."""
         request = pb.SubscribeRequest(room_id=room_id, object_ids=list(object_ids),
                                       euler_sequence=euler_sequence)
-        return Subscription(self._stub.Subscribe(request))
+        return Subscription(self._stub.Subscribe(request, metadata=self._metadata()))
 
     def sync(self, room_id, object_ids=(), euler_sequence=""):
-        """A SyncStream: frames as subscribe(), and send() to push targets."""
+        """A SyncStream: frames as subscribe(), send() to push targets, and
+        refresh_token() to keep it open past its token's exp."""
         request = pb.SubscribeRequest(room_id=room_id, object_ids=list(object_ids),
                                       euler_sequence=euler_sequence)
-        return SyncStream(self._stub, request)
+        return SyncStream(self._stub, request, self._metadata(), self._token)
 
     # Health.
     def health(self, service="", timeout=None):

@@ -34,12 +34,25 @@ class UnavailableError(RotsyncError):
     pass
 
 
+class UnauthenticatedError(RotsyncError):
+    """No valid credential: no token, or one malformed, expired, badly
+    signed, for another audience or issuer... (the details say which; a
+    stream whose token expired ends with it too)."""
+
+
+class PermissionDeniedError(RotsyncError):
+    """A valid credential whose role, rooms or owner labels do not allow
+    the call (the details name the role, room or object)."""
+
+
 _BY_CODE = {
     grpc.StatusCode.INVALID_ARGUMENT: InvalidArgumentError,
     grpc.StatusCode.NOT_FOUND: NotFoundError,
     grpc.StatusCode.ALREADY_EXISTS: AlreadyExistsError,
     grpc.StatusCode.RESOURCE_EXHAUSTED: ResourceExhaustedError,
     grpc.StatusCode.UNAVAILABLE: UnavailableError,
+    grpc.StatusCode.UNAUTHENTICATED: UnauthenticatedError,
+    grpc.StatusCode.PERMISSION_DENIED: PermissionDeniedError,
 }
 
 

@@ -13,6 +13,7 @@ import threading
 import grpc
 
 from ._stubs import pb
+from .auth import check_token
 from .errors import RotsyncError, from_rpc_error
 from .types import Frame
 
@@ -123,10 +124,10 @@ class TargetPusher:
     the server accepted. A bad target ends the stream: close() then raises
     its status (the targets before it stay accepted)."""
 
-    def __init__(self, stub, room_id):
+    def __init__(self, stub, room_id, metadata=()):
         self._room_id = room_id
         self._requests = _Requests()
-        self._future = stub.PushTargets.future(iter(self._requests))
+        self._future = stub.PushTargets.future(iter(self._requests), metadata=metadata)
 
     def send(self, targets):
         """Queues {object_id: Target} or [(object_id, Target)] as one message."""
@@ -153,11 +154,30 @@ class TargetPusher:
 
 class SyncStream(_Frames):
     """Sync: frames in (as Subscription) and targets out on one stream.
-    close() half-closes; the server then ends the stream with OK."""
+    close() half-closes; the server then ends the stream with OK.
 
-    def __init__(self, stub, subscribe_request):
+    A stream opened with a token ends with UNAUTHENTICATED when that token
+    expires (its exp plus the server's leeway), unless refresh_token()
+    sends a fresh one, for the same principal, before then."""
+
+    def __init__(self, stub, subscribe_request, metadata=(), token=None):
+        self._token = token
         self._requests = _Requests(pb.SyncRequest(subscribe=subscribe_request))
-        super().__init__(stub.Sync(iter(self._requests)))
+        super().__init__(stub.Sync(iter(self._requests), metadata=metadata))
+
+    def refresh_token(self, token=None):
+        """Sends a fresh bearer token on the stream (SyncRequest.bearer_token):
+        a str, or a callable returning one; None asks the Client's token
+        (its callable again). It must be for the same issuer and subject
+        and allow Sync on the room, or the server ends the stream with
+        UNAUTHENTICATED or PERMISSION_DENIED."""
+        if token is None:
+            if self._token is None:
+                raise ValueError("refresh_token(): no token given, and the Client has none")
+            value = self._token()
+        else:
+            value = check_token(token() if callable(token) else token)
+        self._requests.put(pb.SyncRequest(bearer_token=value))
 
     def send(self, targets):
         """Pushes {object_id: Target} or [(object_id, Target)], in order."""
