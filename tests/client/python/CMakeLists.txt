@@ -12,6 +12,19 @@ set_tests_properties(client_python PROPERTIES
   TIMEOUT 180
   ENVIRONMENT "ROTSYNCD=$<TARGET_FILE:rotsyncd>;ROTSYNC_CLI=$<TARGET_FILE:rotsync>;ROTSYNC_TEST_STUBS=${ROTSYNC_PYTHON_STUBS};ROTSYNC_PYTHON_STUBS=${ROTSYNC_PYTHON_STUBS}")
 
+# Credentials against real rotsyncd processes: bearer tokens (roles, the
+# token callback, the plaintext refusal, Sync's refresh_token, the
+# mint_token example) and TLS / mTLS (certificates from the openssl CLI).
+foreach(_name auth tls)
+  add_test(NAME client_python_${_name}
+    COMMAND ${ROTSYNC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_${_name}.py -v
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(client_python_${_name} PROPERTIES
+    LABELS "service"
+    TIMEOUT 180
+    ENVIRONMENT "ROTSYNCD=$<TARGET_FILE:rotsyncd>;ROTSYNC_TEST_STUBS=${ROTSYNC_PYTHON_STUBS};ROTSYNC_PYTHON_STUBS=${ROTSYNC_PYTHON_STUBS}")
+endforeach()
+
 # RoomState (frames applied removals first), no server: label "unit".
 add_test(NAME client_python_room_state
   COMMAND ${ROTSYNC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_room_state.py -v
