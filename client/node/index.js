@@ -9,6 +9,7 @@ const { RotsyncError } = require('./src/errors');
 const { RoomState } = require('./src/room_state');
 const { FrameStream, SyncStream, TargetPusher } = require('./src/streams');
 const { DEFAULT_PROTO_ROOT } = require('./src/proto');
+const { PlaintextTokenError, isLoopbackTarget, tlsFiles } = require('./src/auth');
 
 // Frame.kind values, as the client returns them.
 const FrameKind = Object.freeze({
@@ -22,6 +23,9 @@ module.exports = {
   Target,
   RoomState,
   RotsyncError,
+  PlaintextTokenError,
+  tlsFiles,
+  isLoopbackTarget,
   FrameKind,
   // gRPC status codes by name (Status.NOT_FOUND === 5), to compare with err.code.
   Status: grpc.status,

@@ -5,14 +5,25 @@
 const grpc = require('@grpc/grpc-js');
 const { loadServices } = require('./proto');
 const { toRotsyncError } = require('./errors');
+const {
+  PlaintextTokenError, tokenSource, callMetadata, awaitingMetadata, isThenable, isLoopbackTarget,
+} = require('./auth');
 const { quaternion4, vector3, objectTargets } = require('./target');
 const { FrameStream, SyncStream, TargetPusher } = require('./streams');
 
 const DEFAULT_TIMEOUT_MS = 30000;
 
+function pem(value, name) {
+  if (value === undefined || value === null) return null;
+  if (Buffer.isBuffer(value)) return value;
+  if (typeof value === 'string') return Buffer.from(value);
+  throw new TypeError(`${name} must be PEM as a Buffer or a string`);
+}
+
 class RotsyncClient {
   /**
    * @param {string} address host:port of a rotsyncd, e.g. '127.0.0.1:50051'
+   *   (or any gRPC target: dns:///..., unix:...)
    * @param {object} [options]
    * @param {string} [options.protoPath] rotsync.proto to load (default:
    *   the repository's proto/rotsync/v1/rotsync.proto, found relative to
@@ -23,13 +34,58 @@ class RotsyncClient {
    *   below 2^53) or 'string' (exact always)
    * @param {number} [options.timeoutMs] deadline of each unary call
    *   (default 30000; streams have none)
+   * @param {Buffer|string} [options.rootCert] PEM of the CAs the server's
+   *   certificate is checked against: TLS
+   * @param {Buffer|string} [options.privateKey] with certChain: the
+   *   client's key and certificate, for mTLS
+   * @param {Buffer|string} [options.certChain]
+   * @param {boolean} [options.tls] TLS even without rootCert (the system's
+   *   roots); default: TLS when any of the three is given
+   * @param {string|(() => string|Promise<string>)} [options.token] a bearer
+   *   token, or a function returning one (or a Promise of one), called for
+   *   every call and stream start; sent as 'authorization: Bearer <token>'
+   * @param {boolean} [options.allowPlaintextToken] send the token without
+   *   TLS to an address beyond loopback (refused otherwise, with a
+   *   PlaintextTokenError from this constructor)
    * @param {import('@grpc/grpc-js').ChannelCredentials} [options.credentials]
-   *   default: insecure (plain TCP)
+   *   grpc-js channel credentials of your own instead of the TLS options
+   *   (see fromCredentials); default: insecure (plain TCP)
    * @param {object} [options.channelOptions] grpc-js channel options
    */
   constructor(address, options = {}) {
+    const { rootCert, privateKey, certChain, token, allowPlaintextToken = false } = options;
+    const material = [rootCert, privateKey, certChain].some((m) => m !== undefined && m !== null);
+    if ((privateKey === undefined || privateKey === null) !== (certChain === undefined || certChain === null)) {
+      throw new TypeError('mTLS needs both privateKey and certChain');
+    }
+    if (options.tls === false && material) {
+      throw new TypeError('tls: false with TLS material (rootCert, privateKey, certChain)');
+    }
+    if (options.credentials && (material || options.tls)) {
+      throw new TypeError('pass TLS options or credentials, not both');
+    }
+    let credentials;
+    let secure;
+    if (options.credentials) {
+      credentials = options.credentials;
+      // grpc-js says whether channel credentials are TLS (createSsl,
+      // createFromSecureContext, or composed with call credentials).
+      secure = typeof credentials._isSecure === 'function' && credentials._isSecure() === true;
+    } else if (material || options.tls) {
+      credentials = grpc.credentials.createSsl(pem(rootCert, 'rootCert'),
+        pem(privateKey, 'privateKey'), pem(certChain, 'certChain'));
+      secure = true;
+    } else {
+      credentials = grpc.credentials.createInsecure();
+      secure = false;
+    }
+    this._token = tokenSource(token);
+    if (this._token && !secure && !allowPlaintextToken && !isLoopbackTarget(address)) {
+      throw new PlaintextTokenError(address);
+    }
+    /** True when the channel is TLS. */
+    this.tls = secure;
     const { RotsyncService, Health } = loadServices(options);
-    const credentials = options.credentials || grpc.credentials.createInsecure();
     this._stub = new RotsyncService(address, credentials, options.channelOptions || {});
     // The health stub shares the service stub's channel (one connection).
     this._health = new Health(address, credentials, { channelOverride: this._stub.getChannel() });
@@ -38,18 +94,53 @@ class RotsyncClient {
     this._closed = false;
   }
 
+  /**
+   * A client over grpc-js channel credentials of your own (e.g.
+   * grpc.credentials.createSsl(...) with checkServerIdentity, or
+   * createFromSecureContext). A token goes over them when grpc-js reports
+   * them secure, else only to a loopback address or with
+   * allowPlaintextToken. options as for the constructor, less the TLS ones.
+   */
+  static fromCredentials(address, credentials, options = {}) {
+    return new RotsyncClient(address, { ...options, credentials });
+  }
+
+  /**
+   * Calls start(metadata, callOptions) with the call's metadata (the
+   * token); synchronously when the token is at hand, else once the token
+   * function's Promise resolves, through an interceptor, so that a stream
+   * is returned at once all the same.
+   */
+  _startCall(start, callOptions = {}) {
+    const metadata = callMetadata(this._token);
+    if (!isThenable(metadata)) return start(metadata, callOptions);
+    metadata.catch(() => {}); // reported through the call's status
+    return start(new grpc.Metadata(), {
+      ...callOptions,
+      interceptors: [...(callOptions.interceptors || []), awaitingMetadata(metadata)],
+    });
+  }
+
   _unaryOptions() {
     return { deadline: Date.now() + this._timeoutMs };
   }
 
   _unary(stub, method, request) {
     if (this._closed) return Promise.reject(new Error('RotsyncClient is closed'));
-    return new Promise((resolve, reject) => {
-      stub[method](request, this._unaryOptions(), (err, response) => {
+    const call = (metadata) => new Promise((resolve, reject) => {
+      stub[method](request, metadata, this._unaryOptions(), (err, response) => {
         if (err) reject(toRotsyncError(err));
         else resolve(response);
       });
     });
+    let metadata;
+    try {
+      metadata = callMetadata(this._token);
+    } catch (err) {
+      return Promise.reject(err); // the token function's own error
+    }
+    // A token at hand starts the call now (calls keep the order they were made in).
+    return isThenable(metadata) ? metadata.then(call) : call(metadata);
   }
 
   _call(method, request) {
@@ -175,8 +266,10 @@ class RotsyncClient {
   /** A PushTargets stream: send(targets, roomId?) then close() -> accepted count. */
   pushTargets(roomId) {
     if (this._closed) throw new Error('RotsyncClient is closed');
-    return this._track(new TargetPusher(this._stub, {}, roomId,
-      (pusher) => this._streams.delete(pusher)));
+    return this._track(new TargetPusher(
+      (onResult) => this._startCall((md, options) => this._stub.pushTargets(md, options, onResult)),
+      roomId, (pusher) => this._streams.delete(pusher),
+    ));
   }
 
   // --- streams ---
@@ -188,7 +281,8 @@ class RotsyncClient {
    */
   subscribe(roomId, { objectIds = [], eulerSequence = '', highWaterMark } = {}) {
     if (this._closed) throw new Error('RotsyncClient is closed');
-    const call = this._stub.subscribe({ roomId, objectIds, eulerSequence });
+    const request = { roomId, objectIds, eulerSequence };
+    const call = this._startCall((md, options) => this._stub.subscribe(request, md, options));
     return this._track(new FrameStream(call, {
       highWaterMark,
       onDone: (stream) => this._streams.delete(stream),
@@ -201,9 +295,11 @@ class RotsyncClient {
    */
   sync(roomId, { objectIds = [], eulerSequence = '', highWaterMark } = {}) {
     if (this._closed) throw new Error('RotsyncClient is closed');
-    const stream = this._track(new SyncStream(this._stub.sync(), {
+    const call = this._startCall((md, options) => this._stub.sync(md, options));
+    const stream = this._track(new SyncStream(call, {
       highWaterMark,
       onDone: (s) => this._streams.delete(s),
+      tokenSource: this._token,
     }));
     if (roomId !== undefined) {
       // A failed write also ends the call; the iterator reports that.

@@ -8,11 +8,15 @@
 const grpc = require('@grpc/grpc-js');
 const { RotsyncError, toRotsyncError } = require('./errors');
 const { objectTargets } = require('./target');
+const { checkToken, isThenable } = require('./auth');
 
 const DEFAULT_HIGH_WATER_MARK = 64;
 
 function statusError(status) {
-  return new RotsyncError(status.code, status.details, status.metadata);
+  const err = new RotsyncError(status.code, status.details, status.metadata);
+  // A call that never went out because the token function failed.
+  if (status.cause !== undefined) err.cause = status.cause;
+  return err;
 }
 
 /**
@@ -179,10 +183,11 @@ class Writes {
  * later send()) rejects with the server's status, which names the batch.
  */
 class TargetPusher {
-  constructor(stub, callOptions, roomId, onDone) {
+  /** startCall(callback) starts the PushTargets call with the client's metadata. */
+  constructor(startCall, roomId, onDone) {
     this.roomId = roomId;
     this._result = new Promise((resolve, reject) => {
-      this._call = stub.pushTargets(callOptions, (err, response) => {
+      this._call = startCall((err, response) => {
         if (err) reject(toRotsyncError(err));
         else resolve(response.acceptedCount);
       });
@@ -224,12 +229,42 @@ class TargetPusher {
  * A Sync call: an async iterator of frames that also sends. The first
  * message must be the subscription (subscribe(), or sync(roomId, ...)).
  * close() half-closes; the server then ends the stream with OK.
+ *
+ * A stream opened with a token ends with UNAUTHENTICATED when that token
+ * expires (its exp plus the server's leeway), unless refreshToken() sends a
+ * fresh one, for the same principal, before then.
  */
 class SyncStream extends FrameStream {
-  constructor(call, options) {
+  constructor(call, options = {}) {
     super(call, options);
+    this._tokenSource = options.tokenSource;
     this._writes = new Writes(call);
     call.on('status', (status) => this._writes.ended(status));
+  }
+
+  /**
+   * Sends a fresh bearer token on the stream (SyncRequest.bearer_token): a
+   * string, or a function returning one (or a Promise of one); omitted, the
+   * client's token option is asked again. Resolves once gRPC took the
+   * message. It must be for the same issuer and subject and allow Sync on
+   * the room, or the server ends the stream (UNAUTHENTICATED,
+   * PERMISSION_DENIED). A token at hand is queued at once, in order with
+   * send(); a Promise's, when it resolves.
+   */
+  refreshToken(token) {
+    let source = this._tokenSource;
+    if (token !== undefined) source = typeof token === 'function' ? token : () => token;
+    if (!source) {
+      return Promise.reject(new TypeError('refreshToken(): no token given, and the client has none'));
+    }
+    let value;
+    try {
+      value = source();
+      if (!isThenable(value)) return this._writes.write({ bearerToken: checkToken(value) });
+    } catch (err) {
+      return Promise.reject(err);
+    }
+    return Promise.resolve(value).then((t) => this._writes.write({ bearerToken: checkToken(t) }));
   }
 
   /** Sends the subscription: roomId and {objectIds, eulerSequence}. */
