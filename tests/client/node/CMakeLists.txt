@@ -15,7 +15,7 @@ if(TARGET rotsyncd)
                     "before the Node.js client tests")
   endif()
 
-  foreach(_name rooms targets streams errors health example room_state)
+  foreach(_name rooms targets streams errors health example room_state auth tls mint_token)
     add_test(NAME client_node_${_name}
       COMMAND ${ROTSYNC_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/${_name}.test.js
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
