@@ -186,16 +186,21 @@ class TargetPusher {
   /** startCall(callback) starts the PushTargets call with the client's metadata. */
   constructor(startCall, roomId, onDone) {
     this.roomId = roomId;
+    let failure = null;
     this._result = new Promise((resolve, reject) => {
       this._call = startCall((err, response) => {
-        if (err) reject(toRotsyncError(err));
-        else resolve(response.acceptedCount);
+        if (!err) return resolve(response.acceptedCount);
+        failure = toRotsyncError(err);
+        return reject(failure);
       });
     });
     // Awaited by close(); until then a failure must not be "unhandled".
     this._result.catch(() => {});
     this._writes = new Writes(this._call);
     this._call.on('status', (status) => {
+      // grpc-js calls back, then emits the status, in one go: the error
+      // gets the token function's error before anyone sees it.
+      if (failure && status.cause !== undefined) failure.cause = status.cause;
       this._writes.ended(status);
       onDone(this);
     });

@@ -148,6 +148,9 @@ describe('bearer tokens', () => {
     const err = assertRotsyncError(await streamError(rejecting.subscribe('r')), 'UNAUTHENTICATED',
       ['the token function failed: vault unreachable']);
     assert.equal(err.cause, oops);
+    const pusher = rejecting.pushTargets('r');
+    await assert.rejects(pusher.close(), (e) => e instanceof RotsyncError && e.cause === oops
+      && e.codeName === 'UNAUTHENTICATED');
     for (const bad of ['', 'Bearer abc', 42, 'a b']) {
       await assert.rejects(client(server.address, { token: () => bad }).getRoom('r'), TypeError);
     }
