@@ -13,6 +13,7 @@ are accepted with the role they claim.
 Environment (CMake sets it): ROTSYNCD, ROTSYNC_TEST_STUBS and
 ROTSYNC_PYTHON_STUBS (the generated stubs).
 """
+import json
 import os
 import subprocess
 import sys
@@ -217,9 +218,13 @@ class TokenTest(_Servers):
             f.write(self.key.private_pem())
         os.chmod(key_file, 0o600)
 
-        def mint(*args):
-            out = subprocess.run(["/usr/bin/python3", MINT_EXAMPLE, "--key", key_file,
-                                  "--kid", self.key.kid, *args],
+        jwk_file = os.path.join(self.tmp.name, "backend.jwk")
+        with open(jwk_file, "w") as f:
+            json.dump(self.key.private_jwk(), f)
+        os.chmod(jwk_file, 0o600)
+
+        def mint(*args, key=("--key", key_file, "--kid", self.key.kid)):
+            out = subprocess.run(["/usr/bin/python3", MINT_EXAMPLE, *key, *args],
                                  capture_output=True, text=True, timeout=60)
             self.assertEqual(out.returncode, 0, out.stderr)
             lines = out.stdout.splitlines()
@@ -251,6 +256,11 @@ class TokenTest(_Servers):
                           "role": "spectator", "rooms": [room, "other"]})
         self.assertEqual(claims["exp"] - claims["iat"], 120)
         self.assertNotIn("own", claims)
+        # A private JWK key file names its kid; rotsyncd takes its tokens.
+        token = mint("--sub", "carol", "--role", "player", "--rooms", "*", key=("--key", jwk_file))
+        self.assertEqual(jwt.get_unverified_header(token)["kid"], self.key.kid)
+        self.assertEqual(self.client(self.rotsyncd.listen, token=token).get_room(room).room_id,
+                         room)
 
 
 class PlaintextRefusalTest(unittest.TestCase):

@@ -97,8 +97,8 @@ class TlsTest(_Tls):
         self.assertEqual(c.create_room(room).room_id, room)
 
     def test_a_server_certificate_from_another_ca_is_refused(self):
-        other = tempfile.mkdtemp(dir=self.tmp.name)
-        c = self.client(self.rotsyncd.listen, root_certificates=read(Pki(other, "other-ca").ca_cert),
+        other = Pki(tempfile.mkdtemp(dir=self.tmp.name), "other-ca")
+        c = self.client(self.rotsyncd.listen, root_certificates=read(other.ca_cert),
                         token=self.backend_token, timeout=REFUSED_TIMEOUT)
         with self.assertRaises(rc.RotsyncError) as e:
             c.get_room("any")

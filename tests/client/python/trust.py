@@ -31,6 +31,13 @@ class Ed25519Key:
                                           serialization.PrivateFormat.PKCS8,
                                           serialization.NoEncryption())
 
+    def private_jwk(self):
+        """The private JWK (with d), as `rotsync token keygen --private` writes one."""
+        raw = self.private.private_bytes(serialization.Encoding.Raw,
+                                         serialization.PrivateFormat.Raw,
+                                         serialization.NoEncryption())
+        return {**self.public_jwk(), "d": b64url(raw)}
+
     def public_jwk(self):
         raw = self.private.public_key().public_bytes(serialization.Encoding.Raw,
                                                      serialization.PublicFormat.Raw)
