@@ -85,6 +85,7 @@ class PythonClientTest(unittest.TestCase):
         against the C++ trajectory from `start`. Returns the frames read."""
         expected = reference_trajectory(start, target)
         seen, moving = [], []
+        skipped = 0
         previous = start
         # Bounded: the turn takes len(expected) - 1 ticks; allow the tick the
         # target waits for and a margin, then fail.
@@ -97,8 +98,15 @@ class PythonClientTest(unittest.TestCase):
                 continue
             if not moving and angle_between(state.orientation, start) < 1e-7:
                 continue  # the snapshot, before the target applied
-            if moving:
-                self.assertEqual(frame.tick, moving[-1][0] + 1, "a tick is missing")
+            if moving and frame.tick != moving[-1][0] + 1:
+                # Only a tick the server skipped (an overrun on a loaded
+                # machine: counted, never made up in a burst) may be absent.
+                self.assertGreater(frame.tick, moving[-1][0], "ticks out of order")
+                skipped += frame.tick - moving[-1][0] - 1
+                missed = self.client.get_room(frame.room_id).missed_ticks
+                self.assertLessEqual(skipped, missed,
+                                     f"tick {moving[-1][0] + 1} is missing, and the room "
+                                     f"missed {missed} ticks")
             step = len(moving) + 1
             self.assertLessEqual(angle_between(previous, state.orientation),
                                  STEP * (1 + 1e-6) + 1e-6, f"step {step} too large")
