@@ -94,21 +94,22 @@ absl::Status CallGate::refuse(std::string_view reason, std::string_view who,
 }
 
 absl::StatusOr<std::shared_ptr<const auth::Principal>> CallGate::verify_bearer(
-    std::string_view value, std::string_view method, std::string_view peer) {
+    std::string_view value, std::string_view method, std::string_view peer,
+    std::string_view who) {
   const std::optional<std::string_view> token = bearer_token(value);
   if (!token) {
-    return refuse("malformed", "an unauthenticated caller", peer, method,
+    return refuse("malformed", who, peer, method,
                   absl::UnauthenticatedError(
                       "the authorization metadata must be 'Bearer <token>'"));
   }
   if (deps_.tokens == nullptr) {
-    return refuse("unknown_kid", "an unauthenticated caller", peer, method,
+    return refuse("unknown_kid", who, peer, method,
                   absl::UnauthenticatedError(
                       "this server accepts no tokens (it has no --auth-keys)"));
   }
   auth::Verified v = deps_.tokens->verify(*token, now_unix_s());
   if (!v.ok()) {
-    return refuse(auth::failure_label(v.failure), "an unauthenticated caller", peer, method,
+    return refuse(auth::failure_label(v.failure), who, peer, method,
                   absl::UnauthenticatedError(v.message));
   }
   return std::move(v.principal);
@@ -124,7 +125,7 @@ absl::StatusOr<std::shared_ptr<const auth::Principal>> CallGate::authenticate(
                     absl::UnauthenticatedError(
                         "the call carries more than one authorization metadata entry"));
     }
-    return verify_bearer(view(first->second), method, peer);
+    return verify_bearer(view(first->second), method, peer, "an unauthenticated caller");
   }
   const std::shared_ptr<const ::grpc::AuthContext> auth = context.auth_context();
   if (auth && auth->IsPeerAuthenticated()) {
@@ -228,7 +229,8 @@ absl::StatusOr<Caller> CallGate::refresh(const Caller& current, std::string_view
     return absl::InvalidArgumentError(
         "bearer_token: this stream was not opened with a token, so it has none to refresh");
   }
-  auto principal = verify_bearer(std::string("Bearer ") + std::string(token), "Sync", current.peer);
+  auto principal = verify_bearer(std::string("Bearer ") + std::string(token), "Sync", current.peer,
+                                 current.principal->describe() + " (refreshing its stream)");
   if (!principal.ok()) return principal.status();
   if ((*principal)->issuer != current.principal->issuer ||
       (*principal)->subject != current.principal->subject) {

@@ -130,9 +130,12 @@ class CallGate {
  private:
   absl::StatusOr<std::shared_ptr<const auth::Principal>> authenticate(
       const ::grpc::ServerContextBase& context, std::string_view method, std::string_view peer);
+  // `who` names the caller in refusal logs ("an unauthenticated caller", or
+  // the principal refreshing its stream).
   absl::StatusOr<std::shared_ptr<const auth::Principal>> verify_bearer(std::string_view value,
                                                                        std::string_view method,
-                                                                       std::string_view peer);
+                                                                       std::string_view peer,
+                                                                       std::string_view who);
   // Counts and logs a refusal; returns `status` for the caller to answer.
   absl::Status refuse(std::string_view reason, std::string_view who, std::string_view peer,
                       std::string_view method, absl::Status status);

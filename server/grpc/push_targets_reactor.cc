@@ -73,10 +73,10 @@ class PushTargetsReactor final : public ::grpc::ServerReadReactor<::grpc::ByteBu
   }
 
   // The targets of request_, once the caller's rate allows them.
-  void push() {
+  void push(bool retry = false) {
     const StreamPacer::Decision d =
         pacer_.admit(service_.gate(), caller_.caller(),
-                     static_cast<std::size_t>(request_.targets_size()));
+                     static_cast<std::size_t>(request_.targets_size()), retry);
     if (d.what == StreamPacer::Decision::What::kEnd) return fail(d.status);
     if (d.what == StreamPacer::Decision::What::kWait) return wait_until(d.resume_at);
     if (auto s = service_.apply_targets(caller_.caller(), request_.room_id(), request_.targets(),
@@ -97,7 +97,7 @@ class PushTargetsReactor final : public ::grpc::ServerReadReactor<::grpc::ByteBu
       if (!ok) return;
       const auto c = call.lock();
       if (!c || !c->begin_op()) return;
-      push();
+      push(/*retry=*/true);
       c->end_op();
     });
   }

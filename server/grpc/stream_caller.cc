@@ -6,6 +6,8 @@
 #include "server/grpc/rotsync_service.h"
 #include "server/metrics/metrics.h"
 
+#include <spdlog/spdlog.h>
+
 namespace rotsync::grpc_service {
 
 StreamCaller::~StreamCaller() {
@@ -49,11 +51,19 @@ void StreamCaller::arm() {
   // call's lifecycle (if it is still there) and the metrics, which outlive
   // the server.
   metrics::Metrics* metrics = service_.deps().metrics;
+  // The log line is made now: at expiry only what the callback holds is
+  // used (the global logger outlives the server).
+  const std::string line = std::string("refused ") + caller_.method + " of " +
+                           caller_.principal->describe() + " from " + caller_.peer +
+                           ": UNAUTHENTICATED (expired) " + expired.error_message();
   expiry_ = std::make_unique<::grpc::Alarm>();
-  expiry_->Set(*deadline, [call = call_, expired, metrics](bool ok) {
+  expiry_->Set(*deadline, [call = call_, expired, metrics, line](bool ok) {
     if (!ok) return;  // cancelled: the stream ended or was refreshed
     if (auto c = call.lock()) {
-      if (!c->finishing() && metrics) metrics->auth_failure("expired");
+      if (!c->finishing()) {
+        if (metrics) metrics->auth_failure("expired");
+        spdlog::info("{}", line);
+      }
       c->request_finish(expired);
     }
   });

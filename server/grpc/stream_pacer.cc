@@ -4,10 +4,11 @@
 
 namespace rotsync::grpc_service {
 
-StreamPacer::Decision StreamPacer::admit(CallGate& gate, const Caller& caller, std::size_t n) {
+StreamPacer::Decision StreamPacer::admit(CallGate& gate, const Caller& caller, std::size_t n,
+                                         bool retry) {
   const limits::Client::TargetGrant grant = gate.take_targets(caller, n);
   if (grant.granted) {
-    held_since_.reset();
+    if (!retry) held_since_.reset();
     return {};
   }
   Decision d;

@@ -37,7 +37,11 @@ class StreamPacer {
   explicit StreamPacer(std::chrono::milliseconds max_held) : max_held_(max_held) {}
 
   // Takes n targets of the caller's for one message (gate.take_targets).
-  Decision admit(CallGate& gate, const Caller& caller, std::size_t n);
+  // `retry`: the message was held back and its timer fired; its passing
+  // then does not end the stream's being held back (only a message that
+  // passes at its first try does), so that a stream over the rate for good
+  // is ended after --limit-stream-throttle.
+  Decision admit(CallGate& gate, const Caller& caller, std::size_t n, bool retry);
 
  private:
   const std::chrono::milliseconds max_held_;

@@ -82,10 +82,10 @@ class SyncReactor final
   }
 
   // The targets of req_, once the caller's rate allows them.
-  void push() {
+  void push(bool retry = false) {
     const auto& targets = req_.targets().targets();
     const StreamPacer::Decision d = pacer_.admit(service_.gate(), caller_.caller(),
-                                                 static_cast<std::size_t>(targets.size()));
+                                                 static_cast<std::size_t>(targets.size()), retry);
     if (d.what == StreamPacer::Decision::What::kEnd) return fail(d.status);
     if (d.what == StreamPacer::Decision::What::kWait) return wait_until(d.resume_at);
     if (auto s = service_.apply_targets(caller_.caller(), room_id_, targets, "targets.targets");
@@ -109,7 +109,7 @@ class SyncReactor final
       // Once begin_op() holds, the stream cannot finish (nor this reactor
       // be deleted) until end_op().
       if (!c || !c->begin_op()) return;
-      push();
+      push(/*retry=*/true);
       c->end_op();
     });
   }

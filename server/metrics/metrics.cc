@@ -201,6 +201,11 @@ Metrics::Metrics()
                              .Help("Reloads of the token key file (result: ok, error; an "
                                    "error keeps the keys in use) (count).")
                              .Register(r);
+  tls_reloads_family_ = &prometheus::BuildCounter()
+                             .Name("rotsync_tls_reloads_total")
+                             .Help("Reloads of the TLS certificate files (result: ok, error; "
+                                   "an error keeps the certificate in use) (count).")
+                             .Register(r);
 
   rpcs_family_ = &prometheus::BuildCounter()
                       .Name("rotsync_rpcs_total")
@@ -293,6 +298,10 @@ void Metrics::rate_limited(std::string_view limit) {
 
 void Metrics::auth_keys_reloaded(bool ok) {
   key_reloads_family_->Add({{"result", ok ? "ok" : "error"}}).Increment();
+}
+
+void Metrics::tls_reloaded(bool ok) {
+  tls_reloads_family_->Add({{"result", ok ? "ok" : "error"}}).Increment();
 }
 
 void Metrics::targets_accepted(std::size_t n) {

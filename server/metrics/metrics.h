@@ -24,6 +24,7 @@
 //                                                     limit: rpcs, targets, streams, rooms,
 //                                                     pending (a room's queue share)
 //   rotsync_auth_key_reloads_total{result} counter    key file reloads: ok, error
+//   rotsync_tls_reloads_total{result}      counter    certificate file reloads: ok, error
 //
 // Histogram buckets (both histograms): upper bounds 10 us * 2^k for
 // k = 0..17, i.e. 10 us, 20 us, 40 us, ... 655.36 ms, 1.31072 s, plus +Inf.
@@ -122,6 +123,7 @@ class Metrics final : public runtime::TickObserver {
   void auth_failure(std::string_view reason);
   void rate_limited(std::string_view limit);
   void auth_keys_reloaded(bool ok);
+  void tls_reloaded(bool ok);
 
   // The rpc names of rotsync.v1.RotsyncService, whose counters are cached.
   static constexpr std::size_t kMethods = 14;
@@ -154,6 +156,7 @@ class Metrics final : public runtime::TickObserver {
   prometheus::Family<prometheus::Counter>* auth_failures_family_;
   prometheus::Family<prometheus::Counter>* rate_limited_family_;
   prometheus::Family<prometheus::Counter>* key_reloads_family_;
+  prometheus::Family<prometheus::Counter>* tls_reloads_family_;
 
   prometheus::Family<prometheus::Counter>* rpcs_family_;
   // Created on first use so a scrape lists only the (method, code) pairs

@@ -38,7 +38,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
   find_package(OpenSSL 3 REQUIRED)
   # What main wires and tests use: the token key file's reloading and the
   # TLS credentials.
-  add_library(rotsyncd_security key_reloader.cc tls_setup.cc)
+  add_library(rotsyncd_security key_reloader.cc tls_files.cc tls_setup.cc)
   target_include_directories(rotsyncd_security PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
   target_link_libraries(rotsyncd_security
     PUBLIC rotsync::auth rotsync::config rotsync::metrics gRPC::grpc++ absl::statusor

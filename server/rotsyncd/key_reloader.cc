@@ -1,7 +1,5 @@
 #include "server/rotsyncd/key_reloader.h"
 
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <string>
 #include <utility>
@@ -26,23 +24,10 @@ std::string kid_list(const auth::KeySet& keys) {
 
 }  // namespace
 
-KeyReloader::Fingerprint KeyReloader::fingerprint(const std::string& path) {
-  struct stat st {};
-  Fingerprint f;
-  if (::stat(path.c_str(), &st) != 0) return f;
-  f.exists = true;
-  f.device = st.st_dev;
-  f.inode = st.st_ino;
-  f.size = st.st_size;
-  f.mtime_ns = static_cast<long long>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec;
-  f.ctime_ns = static_cast<long long>(st.st_ctim.tv_sec) * 1'000'000'000 + st.st_ctim.tv_nsec;
-  return f;
-}
-
 absl::StatusOr<std::unique_ptr<KeyReloader>> KeyReloader::start(
     std::string path, std::chrono::milliseconds interval, auth::Authenticator& authenticator,
     metrics::Metrics* metrics) {
-  const Fingerprint before = fingerprint(path);
+  const FileFingerprint before = FileFingerprint::of(path);
   auto keys = auth::KeySet::load(path);
   if (!keys.ok()) return keys.status();
   spdlog::info("token keys loaded from {}: {} key(s), kid {}", path, (*keys)->size(),
@@ -103,14 +88,14 @@ void KeyReloader::run() {
       reload("SIGHUP");
       continue;
     }
-    if (fingerprint(path_) != seen_) reload("the file changed");
+    if (FileFingerprint::of(path_) != seen_) reload("the file changed");
   }
 }
 
 void KeyReloader::reload(const char* why) {
   // Remember what was read before reading it: a change while loading is
   // seen by the next check.
-  seen_ = fingerprint(path_);
+  seen_ = FileFingerprint::of(path_);
   auto keys = auth::KeySet::load(path_);
   if (!keys.ok()) {
     spdlog::error("token keys not reloaded from {} ({}): {}; the keys in use stay", path_, why,

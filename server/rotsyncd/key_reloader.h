@@ -25,6 +25,7 @@
 #include <absl/status/statusor.h>
 
 #include "server/auth/authenticator.h"
+#include "server/rotsyncd/file_fingerprint.h"
 
 namespace rotsync::metrics {
 class Metrics;
@@ -51,13 +52,6 @@ class KeyReloader {
   std::uint64_t failures() const;
 
  private:
-  struct Fingerprint {
-    bool exists = false;
-    unsigned long long device = 0, inode = 0;
-    long long size = 0, mtime_ns = 0, ctime_ns = 0;
-    bool operator==(const Fingerprint&) const = default;
-  };
-  static Fingerprint fingerprint(const std::string& path);
 
   KeyReloader(std::string path, std::chrono::milliseconds interval,
               auth::Authenticator& authenticator, metrics::Metrics* metrics);
@@ -68,7 +62,7 @@ class KeyReloader {
   const std::chrono::milliseconds interval_;
   auth::Authenticator& authenticator_;
   metrics::Metrics* const metrics_;
-  Fingerprint seen_;  // reloader thread only (and start)
+  FileFingerprint seen_;  // reloader thread only (and start)
 
   mutable std::mutex mu_;
   std::condition_variable cv_;

@@ -152,11 +152,18 @@ int serve(const rotsync::config::ServerConfig& config, const sigset_t& signals) 
     }
     key_reloader = std::move(*started);
   }
-  auto credentials = rotsync::rotsyncd::server_credentials(config);
-  if (!credentials.ok()) {
-    spdlog::critical("cannot serve TLS: {}", std::string(credentials.status().message()));
-    return kExitFailure;
+  // TLS: the operator's files, checked and copied where gRPC reads them
+  // (a bad file stops the start; later, it keeps the certificate in use).
+  std::unique_ptr<rotsync::rotsyncd::TlsFiles> tls_files;
+  if (!config.tls_cert.empty()) {
+    auto started = rotsync::rotsyncd::TlsFiles::start(config, &metrics);
+    if (!started.ok()) {
+      spdlog::critical("cannot serve TLS: {}", std::string(started.status().message()));
+      return kExitFailure;
+    }
+    tls_files = std::move(*started);
   }
+  const auto credentials = rotsync::rotsyncd::server_credentials(config, tls_files.get());
 
   // Rooms are spread over the tick threads by a hash of their ids.
   const unsigned shards =
@@ -176,7 +183,7 @@ int serve(const rotsync::config::ServerConfig& config, const sigset_t& signals) 
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(config.listen, *credentials, &port);
+  builder.AddListeningPort(config.listen, credentials, &port);
   builder.RegisterService(service.grpc_service());
   rotsync::grpc_service::apply_server_options(config, builder);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();

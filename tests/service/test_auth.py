@@ -507,13 +507,8 @@ class ExpiryBoundaryTest(AuthCase):
         self.obj(self.rid, "a", owner="alice")
         self.rooms = [self.rid]
 
-    # BUG: rotsyncd accepts a token during the whole second of its exp
-    # (verifier.cc check_window: `now > exp + leeway` with now floored to
-    # whole seconds). RFC 7519 4.1.4: the JWT must not be accepted "on or
-    # after" exp; with --auth-leeway 0s a token is honoured up to ~1 s past
-    # its expiry, and unary calls then outlive the stream alarm (which ends
-    # streams at exp exactly).
-    @unittest.expectedFailure
+    # RFC 7519 4.1.4: a token is not accepted "on or after" its exp (with
+    # --auth-leeway 0s, from the second of exp on), as streams end at exp.
     def test_token_refused_at_its_exp(self):
         # Early in a second, so that the call is made in the second of exp.
         wait_for(lambda: time.time() % 1.0 < 0.3, 2, "the start of a second", interval=0.005)
@@ -802,13 +797,8 @@ class StreamExpiryTest(AuthCase):
         self.assertRefused(UNAUTH, "expired", self.stub_as(token).GetRoom,
                            pb.GetRoomRequest(room_id=self.rid), ["expired", str(exp)])
 
-    # BUG: a stream ended because its token expired is counted in
-    # rotsync_auth_failures_total{reason="expired"} but never logged
-    # (stream_caller.cc StreamCaller::arm: the alarm calls
-    # metrics->auth_failure and request_finish, not CallGate::refuse), while
-    # docs/SECURITY.md says every refusal is logged at info with the reason,
-    # the principal and the peer.
-    @unittest.expectedFailure
+    # A stream ended because its token expired is a refusal like any other:
+    # counted and logged with the reason, the principal and the peer.
     def test_stream_expiry_is_logged(self):
         token, exp = self.short(sub="dave")
         player = self.subscribe_as(self.stub_as(token), self.rid)
@@ -1141,11 +1131,8 @@ class KeyFileAtStartTest(unittest.TestCase):
                     os.chmod(path, mode)
                 self.assertRefusesToStart(path, words)
 
-    # BUG: docs/SECURITY.md says "no key file may be writable by" group or
-    # others, but rotsyncd checks only S_IWOTH (key_file.cc read_key_file):
-    # a group-writable key file (0664, 0620) is loaded, so anyone in the
-    # file's group can add a signing key of their own.
-    @unittest.expectedFailure
+    # Whoever may write the key file chooses the keys: a file writable by
+    # its group is refused at start, as one writable by others.
     def test_group_writable_key_file_refused(self):
         path = self.path("group-writable.jwks")
         write_jwks(path, Ed25519Key("ed-1"), mode=0o664)

@@ -359,17 +359,9 @@ class ThrottleTest(AuthServerTestCase):
         self.assertIn("--limit-targets-per-s", details)
         self.assertIn("--limit-stream-throttle", details)
 
-    # SERVER BUG: StreamPacer::admit (server/grpc/stream_pacer.cc) resets
-    # held_since_ whenever a grant succeeds, including the grant of a
-    # message that was itself held back (its timer fires at retry_at, when
-    # the bucket has exactly its targets). A single stream pushing over the
-    # rate is thus never "held back for --limit-stream-throttle without a
-    # break": here it is held back for 3 s (35 waits) with a 1 s throttle and
-    # ends OK with every target accepted, instead of RESOURCE_EXHAUSTED. The
-    # throttle only fires when the stream's retries are refused, i.e. when
-    # another call of the same principal takes the tokens first (see
-    # test_throttle_ends_a_stream_starved_by_its_own_principal).
-    @unittest.expectedFailure
+    # A single stream pushing over the rate for good: each message passes
+    # only after its timer, so the stream is held back without a break and
+    # ends after --limit-stream-throttle.
     def test_throttle_ends_a_push_stream_held_back_too_long(self):
         rid = self.room()
         oid = self.obj(rid)
@@ -377,8 +369,7 @@ class ThrottleTest(AuthServerTestCase):
         code, details = call(p.PushTargets, self.push_messages(rid, oid), timeout=30)
         self.assertThrottled(code, details)
 
-    # SERVER BUG: the same StreamPacer reset, on a Sync stream.
-    @unittest.expectedFailure
+    # The same on a Sync stream.
     def test_throttle_ends_a_sync_stream_held_back_too_long(self):
         rid = self.room()
         oid = self.obj(rid)

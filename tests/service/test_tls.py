@@ -424,29 +424,16 @@ class CertificateFileFaultsTest(unittest.TestCase):
         fresh = pb_grpc.RotsyncServiceStub(self.server.channel(PKI.creds(PKI.game_server)))
         self.assertEqual(fresh.GetRoom(pb.GetRoomRequest(room_id="kept")).room.room_id, "kept")
 
-    # BUG: an empty certificate (or key) file aborts rotsyncd at the next
-    # reload: gRPC's FileWatcherCertificateProvider hands the empty PEM to
-    # the TLS connector, which dies on
-    #   tls_security_connector.cc:218 assertion failed:
-    #   !cert_pair_list[i].cert_chain().empty()
-    # (SIGABRT, exit -6; an empty --tls-key the same at line 217). An
-    # in-place rewrite ("replace the PEM files in place", docs/SECURITY.md)
-    # truncates the file first, so a reload that falls in that window kills
-    # the server and every open stream. rotsyncd should check what it reads
-    # before handing it to gRPC (as it does for the token key file).
-    @unittest.expectedFailure
+    # An empty certificate file (what `cp` or `>` leaves for a moment during
+    # a rotation) never reaches gRPC, whose 1.51 provider would abort the
+    # process on it: rotsyncd checks what it reads (TlsFiles) and keeps the
+    # certificate in use.
     def test_empty_certificate_file_keeps_the_server_up(self):
         open(self.cert, "w").close()  # what `cp new.pem server.pem` leaves for a moment
         self.assertKeepsServing()
 
-    # DOUBTFUL: a certificate file that does not parse (here half of a PEM)
-    # is taken anyway: every new connection then fails its handshake
-    # (gRPC logs "Invalid cert chain file" / "Update handshaker factory
-    # failed") until the file is fixed; open connections go on. The key file
-    # keeps the keys in use when a new one does not load (docs/SECURITY.md);
-    # for certificates the docs say nothing, and an outage of new
-    # connections seems the wrong default.
-    @unittest.expectedFailure
+    # A certificate file that does not parse (half a PEM) keeps the one in
+    # use, as a bad key file keeps the keys in use: new connections go on.
     def test_unparsable_certificate_keeps_the_one_in_use(self):
         with open(PKI.server.cert) as f:
             pem = f.read()
