@@ -9,13 +9,12 @@
 // not a FrameStream.
 #include <memory>
 
-#include <grpcpp/alarm.h>
-
 #include "server/codec/ids.h"
 #include "server/grpc/call_lifecycle.h"
 #include "server/grpc/frame_reactor.h"
 #include "server/grpc/raw_message.h"
 #include "server/grpc/stream_caller.h"
+#include "server/grpc/resume_timer.h"
 #include "server/grpc/stream_pacer.h"
 
 namespace rotsync::grpc_service {
@@ -88,18 +87,10 @@ class PushTargetsReactor final : public ::grpc::ServerReadReactor<::grpc::ByteBu
     read_next();
   }
 
-  // No read is pending while the stream waits (see SyncReactor).
+  // No read is pending while the stream waits: the client's writes back up
+  // (HTTP/2 flow control) until the timer tries the message again.
   void wait_until(std::chrono::system_clock::time_point at) {
-    retired_ = std::move(resume_);
-    resume_ = std::make_unique<::grpc::Alarm>();
-    std::weak_ptr<CallLifecycle> call = call_;
-    resume_->Set(at, [this, call](bool ok) {
-      if (!ok) return;
-      const auto c = call.lock();
-      if (!c || !c->begin_op()) return;
-      push(/*retry=*/true);
-      c->end_op();
-    });
+    resume_.arm(at, call_, [this] { push(/*retry=*/true); });
   }
 
   void read_next() {
@@ -119,8 +110,7 @@ class PushTargetsReactor final : public ::grpc::ServerReadReactor<::grpc::ByteBu
   ::grpc::ByteBuffer in_;  // the read in flight
   v1::PushTargetsRequest request_;  // the message being handled (kept while it waits)
   ::grpc::Status status_;
-  std::unique_ptr<::grpc::Alarm> resume_;
-  std::unique_ptr<::grpc::Alarm> retired_;
+  ResumeTimer resume_;
 };
 
 }  // namespace

@@ -5,10 +5,9 @@
 // index.
 #include <memory>
 
-#include <grpcpp/alarm.h>
-
 #include "server/grpc/frame_reactor.h"
 #include "server/grpc/raw_message.h"
+#include "server/grpc/resume_timer.h"
 #include "server/grpc/stream_pacer.h"
 
 namespace rotsync::grpc_service {
@@ -98,20 +97,7 @@ class SyncReactor final
   // No read is pending while the stream waits: the client's writes back up
   // (HTTP/2 flow control) until the timer tries the message again.
   void wait_until(std::chrono::system_clock::time_point at) {
-    // This may run inside the previous timer's callback: keep that timer
-    // alive until the next wait rather than destroy it from its callback.
-    retired_ = std::move(resume_);
-    resume_ = std::make_unique<::grpc::Alarm>();
-    std::weak_ptr<CallLifecycle> call = stream_;
-    resume_->Set(at, [this, call](bool ok) {
-      if (!ok) return;
-      const auto c = call.lock();
-      // Once begin_op() holds, the stream cannot finish (nor this reactor
-      // be deleted) until end_op().
-      if (!c || !c->begin_op()) return;
-      push(/*retry=*/true);
-      c->end_op();
-    });
+    resume_.arm(at, stream_, [this] { push(/*retry=*/true); });
   }
 
   std::uint64_t messages_ = 0;  // read so far (reactions are serialised)
@@ -120,8 +106,7 @@ class SyncReactor final
   ::grpc::ByteBuffer in_;  // the read in flight
   v1::SyncRequest req_;    // the message being handled (kept while it waits)
   StreamPacer pacer_;
-  std::unique_ptr<::grpc::Alarm> resume_;
-  std::unique_ptr<::grpc::Alarm> retired_;
+  ResumeTimer resume_;
 };
 
 }  // namespace
