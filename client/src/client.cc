@@ -7,22 +7,25 @@
 #include <grpcpp/security/credentials.h>
 
 #include "connection.h"
-#include "grpc/health/v1/health.grpc.pb.h"
 #include "convert.h"
+#include "credentials_internal.h"
+#include "grpc/health/v1/health.grpc.pb.h"
 
 namespace rotsync::client {
 namespace internal {
 
-void Connection::prepare_unary(grpc::ClientContext& context) const {
+absl::Status Connection::prepare_unary(grpc::ClientContext& context) const {
   if (options.call_timeout.count() > 0) {
     context.set_deadline(std::chrono::system_clock::now() +
                          options.call_timeout);
   }
   context.set_wait_for_ready(options.wait_for_ready);
+  return attach_token(options.token, context);
 }
 
-void Connection::prepare_stream(grpc::ClientContext& context) const {
+absl::Status Connection::prepare_stream(grpc::ClientContext& context) const {
   context.set_wait_for_ready(options.wait_for_ready);
+  return attach_token(options.token, context);
 }
 
 }  // namespace internal
@@ -38,7 +41,7 @@ template <typename Request, typename Response, typename Method>
 absl::Status unary(const Connection& c, Method method, const Request& request,
                    Response* response) {
   grpc::ClientContext context;
-  c.prepare_unary(context);
+  if (absl::Status s = c.prepare_unary(context); !s.ok()) return s;
   return to_absl((c.stub.get()->*method)(&context, request, response));
 }
 
@@ -63,6 +66,17 @@ absl::StatusOr<std::vector<T>> all_pages(Fetch fetch) {
   }
 }
 
+// Waits for the channel to connect when the options ask for it.
+absl::Status wait_connected(const Connection& c, const std::string& what) {
+  const std::chrono::milliseconds timeout = c.options.connect_timeout;
+  if (timeout.count() > 0 &&
+      !c.channel->WaitForConnected(std::chrono::system_clock::now() + timeout)) {
+    return absl::UnavailableError("could not connect to " + what + " within " +
+                                  std::to_string(timeout.count()) + " ms");
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<Client> Client::connect(std::string address,
@@ -70,20 +84,43 @@ absl::StatusOr<Client> Client::connect(std::string address,
   if (address.empty()) {
     return absl::InvalidArgumentError("address: must not be empty");
   }
+  if (options.token && !options.allow_plaintext_token &&
+      internal::is_plaintext(options.credentials) &&
+      !internal::is_loopback_target(address)) {
+    return absl::FailedPreconditionError(
+        "refusing to send a bearer token in clear to " + address +
+        ", which is not a loopback address (anyone on the path could read and "
+        "replay it): connect over TLS (ConnectOptions::credentials, e.g. "
+        "tls_credentials()), or set ConnectOptions::allow_plaintext_token if "
+        "something else encrypts the link");
+  }
   auto connection = std::make_shared<Connection>();
   connection->address = std::move(address);
-  connection->options = options;
-  connection->channel = grpc::CreateChannel(
-      connection->address, grpc::InsecureChannelCredentials());
-  connection->stub = v1::RotsyncService::NewStub(connection->channel);
-  if (options.connect_timeout.count() > 0 &&
-      !connection->channel->WaitForConnected(std::chrono::system_clock::now() +
-                                             options.connect_timeout)) {
-    return absl::UnavailableError("could not connect to " +
-                                  connection->address + " within " +
-                                  std::to_string(options.connect_timeout.count()) +
-                                  " ms");
+  connection->options = std::move(options);
+  grpc::ChannelArguments args;
+  if (!connection->options.tls_server_name.empty()) {
+    args.SetSslTargetNameOverride(connection->options.tls_server_name);
   }
+  connection->channel = grpc::CreateCustomChannel(
+      connection->address,
+      connection->options.credentials ? connection->options.credentials
+                                      : grpc::InsecureChannelCredentials(),
+      args);
+  connection->stub = v1::RotsyncService::NewStub(connection->channel);
+  if (absl::Status s = wait_connected(*connection, connection->address); !s.ok()) return s;
+  return Client(std::move(connection));
+}
+
+absl::StatusOr<Client> Client::from_channel(std::shared_ptr<grpc::Channel> channel,
+                                            ConnectOptions options) {
+  if (channel == nullptr) {
+    return absl::InvalidArgumentError("channel: must not be null");
+  }
+  auto connection = std::make_shared<Connection>();
+  connection->options = std::move(options);
+  connection->channel = std::move(channel);
+  connection->stub = v1::RotsyncService::NewStub(connection->channel);
+  if (absl::Status s = wait_connected(*connection, "the channel's server"); !s.ok()) return s;
   return Client(std::move(connection));
 }
 
@@ -92,7 +129,7 @@ absl::StatusOr<HealthStatus> Client::health(std::string_view service) const {
   request.set_service(std::string(service));
   grpc::health::v1::HealthCheckResponse response;
   grpc::ClientContext context;
-  connection_->prepare_unary(context);
+  if (absl::Status s = connection_->prepare_unary(context); !s.ok()) return s;
   // A stub per call: health checks are rare, and Connection stays about
   // the rotsync service.
   const auto stub = grpc::health::v1::Health::NewStub(connection_->channel);

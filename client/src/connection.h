@@ -1,6 +1,6 @@
-// What every Client copy and every stream shares: the channel and the stub.
-// Streams keep a shared_ptr to it because a gRPC call must not outlive its
-// channel.
+// What every Client copy and every stream shares: the channel, the stub and
+// the token source. Streams keep a shared_ptr to it because a gRPC call must
+// not outlive its channel.
 #pragma once
 
 #include <memory>
@@ -9,6 +9,7 @@
 #include <grpcpp/channel.h>
 #include <grpcpp/client_context.h>
 
+#include "absl/status/status.h"
 #include "rotsync/client/client.h"
 #include "rotsync/v1/rotsync.grpc.pb.h"
 
@@ -20,10 +21,12 @@ struct Connection {
   std::shared_ptr<grpc::Channel> channel;
   std::unique_ptr<v1::RotsyncService::Stub> stub;
 
-  // A context for a unary call: the per-call deadline and wait-for-ready.
-  void prepare_unary(grpc::ClientContext& context) const;
-  // A context for a stream: wait-for-ready only.
-  void prepare_stream(grpc::ClientContext& context) const;
+  // A context for a unary call: the per-call deadline, wait-for-ready and
+  // the bearer token. Not OK (UNAUTHENTICATED, the source's message) when
+  // the token source fails: the call must then not be made.
+  absl::Status prepare_unary(grpc::ClientContext& context) const;
+  // A context for a stream: wait-for-ready and the token only.
+  absl::Status prepare_stream(grpc::ClientContext& context) const;
 };
 
 }  // namespace rotsync::client::internal

@@ -1,5 +1,7 @@
 #include "rotsync/client/streams.h"
 
+#include <string.h>
+
 #include <condition_variable>
 #include <mutex>
 #include <thread>
@@ -45,7 +47,12 @@ struct Subscription::Impl {
 
   Impl(std::shared_ptr<const Connection> c, const v1::SubscribeRequest& request)
       : connection(std::move(c)) {
-    connection->prepare_stream(context);
+    if (absl::Status s = connection->prepare_stream(context); !s.ok()) {
+      // No call: the stream is over before it began.
+      ended = true;
+      status = std::move(s);
+      return;
+    }
     reader = connection->stub->Subscribe(&context, request);
   }
 
@@ -127,15 +134,19 @@ struct TargetPusher::Impl {
   v1::PushTargetsResponse response;
   std::unique_ptr<grpc::ClientWriter<v1::PushTargetsRequest>> writer;
   bool finished = false;
+  absl::Status not_started;  // the token source's failure: no call was made
 
   Impl(std::shared_ptr<const Connection> c, std::string room)
       : connection(std::move(c)), room_id(std::move(room)) {
-    connection->prepare_stream(context);
+    if (absl::Status s = connection->prepare_stream(context); !s.ok()) {
+      not_started = std::move(s);
+      return;
+    }
     writer = connection->stub->PushTargets(&context, &response);
   }
 
   ~Impl() {
-    if (finished) return;
+    if (finished || writer == nullptr) return;
     context.TryCancel();
     writer->Finish();
   }
@@ -148,7 +159,7 @@ TargetPusher& TargetPusher::operator=(TargetPusher&&) noexcept = default;
 TargetPusher::~TargetPusher() = default;
 
 bool TargetPusher::write(const TargetList& targets) {
-  if (impl_->finished) return false;
+  if (impl_->finished || impl_->writer == nullptr) return false;
   v1::PushTargetsRequest request;
   request.set_room_id(impl_->room_id);
   internal::to_proto(targets, request.mutable_targets());
@@ -164,6 +175,7 @@ absl::StatusOr<std::uint64_t> TargetPusher::finish() {
     return absl::FailedPreconditionError("finish() was already called");
   }
   impl_->finished = true;
+  if (impl_->writer == nullptr) return impl_->not_started;
   // WritesDone fails when the stream has already ended; Finish then
   // carries the reason.
   impl_->writer->WritesDone();
@@ -190,13 +202,27 @@ struct SyncStream::Impl {
 
   Impl(std::shared_ptr<const Connection> c, v1::SubscribeRequest request)
       : connection(std::move(c)) {
-    connection->prepare_stream(context);
+    if (absl::Status s = connection->prepare_stream(context); !s.ok()) {
+      closed = true;
+      ended = true;
+      status = std::move(s);
+      return;
+    }
     stream = connection->stub->Sync(&context);
     v1::SyncRequest first;
     *first.mutable_subscribe() = std::move(request);
     // A failed first write means the call is already over; next() reports
     // how it ended.
     if (!stream->Write(first)) closed = true;
+  }
+
+  // One message on the writing side; false once it has ended.
+  bool write(const v1::SyncRequest& request) {
+    std::lock_guard lock(write_mutex);
+    if (closed) return false;
+    if (stream->Write(request)) return true;
+    closed = true;
+    return false;
   }
 
   ~Impl() {
@@ -215,13 +241,19 @@ SyncStream& SyncStream::operator=(SyncStream&&) noexcept = default;
 SyncStream::~SyncStream() = default;
 
 bool SyncStream::push(const TargetList& targets) {
-  std::lock_guard lock(impl_->write_mutex);
-  if (impl_->closed) return false;
   v1::SyncRequest request;
   internal::to_proto(targets, request.mutable_targets()->mutable_targets());
-  if (impl_->stream->Write(request)) return true;
-  impl_->closed = true;
-  return false;
+  return impl_->write(request);
+}
+
+bool SyncStream::refresh_token(std::string token) {
+  v1::SyncRequest request;
+  request.set_bearer_token(std::move(token));
+  const bool ok = impl_->write(request);
+  // The message held a secret: overwrite it before it is freed.
+  std::string* held = request.mutable_bearer_token();
+  if (!held->empty()) explicit_bzero(held->data(), held->size());
+  return ok;
 }
 
 std::optional<Frame> SyncStream::next() {

@@ -3,9 +3,15 @@
 #                                server; label "unit")
 #   rotsync_client_room_state_test  RoomState, frames applied removals
 #                                first (no server; label "unit")
+#   rotsync_client_credentials_test  token sources, loopback and plaintext
+#                                checks, TLS file errors, failing token
+#                                sources (no server; label "unit")
 #   rotsync_client_test          every Client method against a real rotsyncd
 #                                started by tests/support (label "service";
 #                                registered only when the tree has rotsyncd)
+#   rotsync_client_auth_test     tokens, TLS and mTLS against real rotsyncds
+#                                with keys and certificates made at test time
+#                                (label "service"; only with rotsyncd)
 find_package(gRPC CONFIG REQUIRED)
 
 add_executable(rotsync_client_convert_test convert_test.cc)
@@ -22,6 +28,16 @@ target_link_libraries(rotsync_client_room_state_test PRIVATE
   rotsync::client GTest::gtest_main)
 rotsync_warnings(rotsync_client_room_state_test)
 gtest_discover_tests(rotsync_client_room_state_test
+  PROPERTIES LABELS "unit" TIMEOUT 60)
+
+add_executable(rotsync_client_credentials_test credentials_test.cc)
+target_include_directories(rotsync_client_credentials_test PRIVATE
+  ${PROJECT_SOURCE_DIR}/client/src)
+target_link_libraries(rotsync_client_credentials_test PRIVATE
+  rotsync::client rotsync_test_credentials gRPC::grpc++ GTest::gmock
+  GTest::gtest_main)
+rotsync_warnings(rotsync_client_credentials_test)
+gtest_discover_tests(rotsync_client_credentials_test
   PROPERTIES LABELS "unit" TIMEOUT 60)
 
 add_executable(rotsync_client_test client_test.cc)

@@ -19,3 +19,14 @@ if(TARGET rotsyncd)
   add_dependencies(rotsync_test_support rotsyncd)
 endif()
 rotsync_warnings(rotsync_test_support)
+
+# rotsync_test_credentials: keys, tokens (rotsync::auth) and certificates
+# (the openssl command-line tool) made at test time, for tests that run a
+# rotsyncd with authentication or TLS.
+add_library(rotsync_test_credentials test_credentials.cc)
+target_include_directories(rotsync_test_credentials PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_compile_features(rotsync_test_credentials PUBLIC cxx_std_20)
+target_link_libraries(rotsync_test_credentials
+  PUBLIC rotsync::auth absl::status absl::statusor)
+rotsync_warnings(rotsync_test_credentials)

@@ -116,6 +116,20 @@ absl::StatusOr<std::unique_ptr<RotsyncdProcess>> RotsyncdProcess::start(
     args.insert(args.end(), {"--listen", "127.0.0.1:0", "--metrics-listen",
                              "127.0.0.1:0"});
   }
+  const auto add = [&args](const char* flag, const std::string& value) {
+    if (!value.empty()) args.insert(args.end(), {flag, value});
+  };
+  add("--auth-keys", options.auth_keys);
+  add("--auth-leeway", options.auth_leeway);
+  add("--tls-cert", options.tls_cert);
+  add("--tls-key", options.tls_key);
+  add("--tls-client-ca", options.tls_client_ca);
+  add("--tls-client-auth", options.tls_client_auth);
+  std::string principals;
+  for (const std::string& name : options.backend_principals) {
+    principals += (principals.empty() ? "" : ",") + name;
+  }
+  add("--auth-backend-principals", principals);
   args.insert(args.end(), options.extra_args.begin(), options.extra_args.end());
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
@@ -207,6 +221,7 @@ absl::StatusOr<std::unique_ptr<RotsyncdProcess>> RotsyncdProcess::start(
   }
   p->address_ = doc["listen"].get<std::string>();
   p->metrics_address_ = doc["metrics_listen"].get<std::string>();
+  p->tls_ = doc.contains("tls") && doc["tls"].is_boolean() && doc["tls"].get<bool>();
   if (doc.contains("pid") && doc["pid"].is_number_integer() &&
       doc["pid"].get<long long>() != p->pid_) {
     return fail("reported pid " + doc["pid"].dump() + ", spawned " +

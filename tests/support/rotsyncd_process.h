@@ -7,13 +7,21 @@
 // The contract relied on (rotsyncd's ready line): once it is serving,
 // rotsyncd prints exactly one line on stdout and flushes it, a JSON object
 //   {"event":"ready","listen":"127.0.0.1:41234",
-//    "metrics_listen":"127.0.0.1:41235","pid":1234}
+//    "metrics_listen":"127.0.0.1:41235","pid":1234,"tls":false}
 // and logs only to stderr. start() waits for that line (poll() on the pipe,
 // bounded by ready_timeout); if the process exits first, or says nothing in
 // time, start() fails with rotsyncd's stderr in the message.
 //
 // By default the server listens on 127.0.0.1:0 for gRPC and for metrics,
-// so the kernel picks free ports and tests can run in parallel.
+// so the kernel picks free ports and tests can run in parallel. The trust
+// settings (tokens, TLS, mTLS) have fields of their own; keys and
+// certificates for them come from tests/support/test_credentials.h:
+//
+//   RotsyncdOptions o;
+//   o.auth_keys = keys->jwks_path();
+//   o.tls_cert = cert->cert_path;
+//   o.tls_key = cert->key_path;
+//   auto server = RotsyncdProcess::start(o);
 //
 // Thread-safety: one thread at a time per object.
 #pragma once
@@ -41,6 +49,15 @@ struct RotsyncdOptions {
   // Pass "--listen 127.0.0.1:0 --metrics-listen 127.0.0.1:0" first.
   bool ephemeral_ports = true;
   std::chrono::milliseconds ready_timeout{10'000};
+
+  // Each non-empty one adds its flag, before extra_args.
+  std::string auth_keys;      // --auth-keys: a JWK Set file (calls need tokens)
+  std::string auth_leeway;    // --auth-leeway, e.g. "0s"
+  std::string tls_cert;       // --tls-cert (with tls_key: TLS)
+  std::string tls_key;        // --tls-key
+  std::string tls_client_ca;  // --tls-client-ca
+  std::string tls_client_auth;  // --tls-client-auth: none, request, require
+  std::vector<std::string> backend_principals;  // --auth-backend-principals
 };
 
 // How a process ended.
@@ -71,6 +88,8 @@ class RotsyncdProcess {
   pid_t pid() const noexcept { return pid_; }
   // The whole ready line, without the newline.
   const std::string& ready_line() const noexcept { return ready_line_; }
+  // The ready line's "tls": whether gRPC is served over TLS.
+  bool tls() const noexcept { return tls_; }
 
   // SIGTERM, then wait up to `timeout` for the process to exit; SIGKILL if
   // it does not (timed_out is then set). Returns how it ended. Later calls
@@ -99,6 +118,7 @@ class RotsyncdProcess {
   std::string address_;
   std::string metrics_address_;
   std::string ready_line_;
+  bool tls_ = false;
   bool reaped_ = false;
   ExitStatus exit_status_;
 };

@@ -13,6 +13,18 @@
 //   while (auto frame = sub.next()) { ... }
 //   // sub.status(): why the stream ended
 //
+// Credentials (credentials.h): a bearer token from a TokenSource, attached
+// to every call as `authorization: Bearer <token>`, and TLS or mTLS channel
+// credentials:
+//   ConnectOptions o;
+//   o.credentials = *tls_credentials({.root_ca_path = "ca.pem"});
+//   o.token = token_file("/run/secrets/rotsync-token");
+//   auto client = Client::connect("rotsync.example:50051", o);
+// rotsyncd refuses a call without a valid credential with UNAUTHENTICATED
+// ("the call carries no credentials", "token expired at ...") and one its
+// role, rooms or objects do not allow with PERMISSION_DENIED; both come back
+// here with their code and message, as every status does.
+//
 // Errors: every call returns absl::Status or absl::StatusOr<T>. A status the
 // server (or gRPC) gave keeps its code, one to one (gRPC's and Abseil's codes
 // are the same list: INVALID_ARGUMENT with a message naming the field,
@@ -29,8 +41,9 @@
 // hertz; x y z w quaternions; right-handed, world = q * local).
 //
 // Thread-safety: a Client is cheap to copy (copies share one gRPC channel)
-// and every method of it may be called from any number of threads at once.
-// Stream objects (streams.h) have their own rules.
+// and every method of it may be called from any number of threads at once
+// (ConnectOptions::token is then called from those threads too). Stream
+// objects (streams.h) have their own rules.
 #pragma once
 
 #include <chrono>
@@ -44,10 +57,16 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "rotsync/client/credentials.h"
 #include "rotsync/client/streams.h"
 #include "rotsync/client/target.h"
 #include "rotsync/client/types.h"
 #include "rotsync/math/types.h"
+
+namespace grpc {
+class Channel;
+class ChannelCredentials;
+}  // namespace grpc
 
 namespace rotsync::client {
 
@@ -68,6 +87,31 @@ struct ConnectOptions {
   // and returns UNAVAILABLE if it does not. Zero: connect() returns at once
   // and the channel connects at the first call.
   std::chrono::milliseconds connect_timeout{0};
+
+  // --- credentials (credentials.h) ------------------------------------------
+
+  // The channel's security: null for plaintext (insecure) gRPC; TLS or mTLS
+  // from tls_credentials(), or any grpc::ChannelCredentials. Not used by
+  // from_channel(), whose channel has its own.
+  std::shared_ptr<grpc::ChannelCredentials> credentials;
+  // The name the server's TLS certificate must carry (and the TLS SNI),
+  // when it is not the address's host: connecting to 10.0.0.5:50051 with a
+  // certificate for rotsync.internal. gRPC applies it as a channel
+  // argument (GRPC_SSL_TARGET_NAME_OVERRIDE_ARG), so it lives here rather
+  // than in the credentials. Empty: the address's host. Ignored by
+  // from_channel().
+  std::string tls_server_name;
+  // Called at the start of every unary call and stream for the bearer
+  // token to attach (static_token(), token_file(), or your own); empty
+  // (no target): no token, e.g. for mTLS, or a server without
+  // authentication.
+  TokenSource token;
+  // connect() refuses to send a token over a plaintext channel to an
+  // address that is not loopback (127.0.0.0/8, ::1, localhost, a unix:
+  // socket), where anyone on the path could read and replay it. Set this
+  // when something else protects the link (a TLS-terminating sidecar, an
+  // encrypted private network). Ignored by from_channel().
+  bool allow_plaintext_token = false;
 };
 
 // Callback form of subscribe(). Both run on the CallbackSubscription's own
@@ -81,13 +125,29 @@ class Client {
  public:
   // A client of the server at `address` ("host:port", or any gRPC target
   // such as "dns:///rotsync.example:50051" or "unix:///run/rotsync.sock"),
-  // over an insecure (plaintext) channel.
-  // Errors: INVALID_ARGUMENT for an empty address; UNAVAILABLE when
-  // options.connect_timeout is positive and the channel did not connect in
-  // time.
+  // over options.credentials (null: a plaintext channel).
+  // Errors: INVALID_ARGUMENT for an empty address; FAILED_PRECONDITION when
+  // options.token is set, the channel is plaintext (no credentials, or
+  // insecure ones), the address is not loopback and
+  // options.allow_plaintext_token is not set (nothing is sent; the message
+  // says what to do); UNAVAILABLE when options.connect_timeout is positive
+  // and the channel did not connect in time (a TLS handshake that fails,
+  // say for an unknown CA, shows here or at the first call as UNAVAILABLE).
   static absl::StatusOr<Client> connect(std::string address,
                                         ConnectOptions options = {});
 
+  // A client over a channel made by the caller (its own credentials,
+  // channel arguments, interceptors, or one shared with other stubs).
+  // options.call_timeout, wait_for_ready, connect_timeout and token apply;
+  // credentials, tls_server_name and allow_plaintext_token do not: the
+  // library cannot see where such a channel leads or whether it is
+  // encrypted, so it does not make the plaintext check, and the caller,
+  // who built the channel, answers for sending options.token over it.
+  // Errors: INVALID_ARGUMENT for a null channel; UNAVAILABLE as connect().
+  static absl::StatusOr<Client> from_channel(
+      std::shared_ptr<grpc::Channel> channel, ConnectOptions options = {});
+
+  // The address given to connect(); empty for from_channel().
   const std::string& address() const noexcept;
 
   // --- rooms ----------------------------------------------------------------

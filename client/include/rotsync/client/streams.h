@@ -12,6 +12,13 @@
 //     (unless the stream had already ended for another reason).
 //   * Everything else is for one thread at a time, except that SyncStream
 //     allows one thread pushing while another reads (what gRPC allows).
+//   * The connection's token source (ConnectOptions::token) is called once,
+//     when the stream starts; if it fails, the stream object is made
+//     already ended, with UNAUTHENTICATED and the source's message as its
+//     status (next() returns nullopt, write()/push() false, finish() the
+//     status). A stream outlives its token: rotsyncd ends it with
+//     UNAUTHENTICATED once the token expires (exp plus the server's
+//     leeway), unless a SyncStream sends a fresh one (refresh_token()).
 //   * Frames carry orientations the server computed in float, widened to
 //     math::Quat (double); Euler angles, when asked for, are in degrees.
 #pragma once
@@ -142,6 +149,17 @@ class SyncStream {
   // close() was called; next() then drains what is left and status() says
   // why. A bad target ends the whole stream with INVALID_ARGUMENT.
   bool push(const TargetList& targets);
+  // Sends a fresh bearer token for this stream (SyncRequest.bearer_token),
+  // which the server otherwise ends with UNAUTHENTICATED when the token it
+  // was opened with expires. The token (without "Bearer ") must be for the
+  // same principal (issuer and subject) and still allow Sync on the room;
+  // it replaces the stream's credentials from this message on. Send it
+  // before the old token's exp plus the server's --auth-leeway (30 s by
+  // default). A token the server refuses ends the stream (UNAUTHENTICATED,
+  // or PERMISSION_DENIED for another principal; INVALID_ARGUMENT when the
+  // stream was not opened with a token). Thread-safety and the return
+  // value as push(). The token is sent as given, never logged.
+  bool refresh_token(std::string token);
   // As Subscription::next().
   std::optional<Frame> next();
   // No more pushes (half-close). Frames keep coming until the server ends
