@@ -49,6 +49,16 @@ if(TARGET rotsyncd)
     PROPERTIES LABELS "service" TIMEOUT 120)
 endif()
 
+add_executable(rotsync_client_auth_test auth_test.cc)
+target_link_libraries(rotsync_client_auth_test PRIVATE
+  rotsync::client rotsync_test_support rotsync_test_credentials GTest::gmock
+  GTest::gtest_main)
+rotsync_warnings(rotsync_client_auth_test)
+if(TARGET rotsyncd)
+  gtest_discover_tests(rotsync_client_auth_test
+    PROPERTIES LABELS "service" TIMEOUT 120)
+endif()
+
 # The clients in other languages (client/python, client/node), each against
 # real rotsyncd processes (label "service").
 add_subdirectory(python)
