@@ -13,6 +13,10 @@
 #                       rpc_output.* hold what they share, room_commands.cc,
 #                       object_commands.cc, target_command.cc,
 #                       watch_command.cc and health_command.cc define them.
+#   rotsync_cli_token   the `rotsync token keygen|mint|inspect` subcommands,
+#                       through rotsync::auth's signer (server/auth: the CLI
+#                       is an executable and may use it; rotsync::client
+#                       may not).
 #   rotsync             main() only: wires the groups into one CLI11 app.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3.11 CONFIG REQUIRED)
@@ -52,6 +56,12 @@ target_link_libraries(rotsync_cli_rpc PUBLIC rotsync_cli_common
   PRIVATE rotsync::client)
 rotsync_warnings(rotsync_cli_rpc)
 
+add_library(rotsync_cli_token token_commands.cc)
+target_link_libraries(rotsync_cli_token PUBLIC rotsync_cli_common
+  PRIVATE rotsync::auth)
+rotsync_warnings(rotsync_cli_token)
+
 add_executable(rotsync main.cc)
-target_link_libraries(rotsync PRIVATE rotsync_cli_math rotsync_cli_rpc)
+target_link_libraries(rotsync PRIVATE rotsync_cli_math rotsync_cli_rpc
+  rotsync_cli_token)
 rotsync_warnings(rotsync)

@@ -1,6 +1,7 @@
 // What every server subcommand (rpc_commands.h) shares: the common options
-// (--server, --json), connecting, running a body that may fail on the server,
-// and printing a result as text or JSON.
+// (--server, --json, and the credentials: --token, --token-file, --tls...),
+// connecting, running a body that may fail on the server, and printing a
+// result as text or JSON.
 #pragma once
 
 #include <exception>
@@ -52,20 +53,40 @@ T or_fail(absl::StatusOr<T> r) {
 
 void or_fail(const absl::Status& s);
 
+// The server address when --server is not given: $ROTSYNC_SERVER when it is
+// set and not empty, else kDefaultServer.
+std::string default_server();
+
 // The options every server subcommand takes.
 struct Common {
-  std::string server = kDefaultServer;
+  std::string server = default_server();
   bool json = false;
+  // Credentials. The token: --token, else --token-file, else
+  // $ROTSYNC_TOKEN (not both flags). TLS: on with --tls, --tls-ca or
+  // --tls-cert.
+  std::string token;
+  bool token_given = false;  // --token appeared, even as --token ""
+  std::string token_file;
+  bool tls = false;
+  std::string tls_ca;
+  std::string tls_cert;
+  std::string tls_key;
+  std::string tls_server_name;
+  bool allow_plaintext_token = false;
 };
 
-// Adds --server and --json, stored in c.
+// Adds --server, --json and the credential options, stored in c.
 void add_common(CLI::App* cmd, Common& c);
 
 // The command's help ends with its own notes (if any) and the conventions
 // and exit statuses.
 void add_notes(CLI::App* cmd, std::string_view notes);
 
-// A client for --server (a UsageError if it is empty).
+// A client for --server with the credentials asked for. UsageError (exit 2,
+// nothing sent) for an empty --server or token, a --token-file or TLS file
+// that cannot be read, --tls-cert without --tls-key (or the reverse),
+// --tls-server-name without TLS, and a token that would go in clear to an
+// address that is not loopback (without TLS or --allow-plaintext-token).
 client::Client connect(const Common& c);
 
 // The command's body runs in its CLI11 callback; a ServerError becomes
