@@ -19,6 +19,7 @@
 #                       may not).
 #   rotsync             main() only: wires the groups into one CLI11 app.
 find_package(CLI11 CONFIG REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
 find_package(nlohmann_json 3.11 CONFIG REQUIRED)
 
 add_library(rotsync_cli_common
@@ -53,7 +54,7 @@ add_library(rotsync_cli_rpc
   watch_command.cc
   health_command.cc)
 target_link_libraries(rotsync_cli_rpc PUBLIC rotsync_cli_common
-  PRIVATE rotsync::client)
+  PRIVATE rotsync::client gRPC::grpc)
 rotsync_warnings(rotsync_cli_rpc)
 
 add_library(rotsync_cli_token token_commands.cc)

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include <CLI/CLI.hpp>
+#include <grpc/support/log.h>
 
 #include "absl/status/status.h"
 #include "cli/output.h"
@@ -171,9 +172,20 @@ client::TokenSource token_source(const Common& c) {
   return client::static_token(std::move(token));
 }
 
+// gRPC's own log lines (a failed TLS handshake is logged at ERROR) would
+// break the one-line error the command prints, which carries the same
+// reason in its status message. GRPC_VERBOSITY set by hand keeps them.
+void quiet_grpc_logs() {
+  const char* verbosity = std::getenv("GRPC_VERBOSITY");
+  if (verbosity == nullptr || *verbosity == '\0') {
+    gpr_set_log_function([](gpr_log_func_args*) {});
+  }
+}
+
 }  // namespace
 
 client::Client connect(const Common& c) {
+  quiet_grpc_logs();
   if (c.server.empty()) {
     throw UsageError("--server", "must not be empty; expected HOST:PORT");
   }
