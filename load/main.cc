@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 
@@ -104,6 +105,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (options.token.empty() && options.token_file.empty()) {
+    if (const char* env = std::getenv("ROTSYNC_TOKEN"); env != nullptr) options.token = env;
   }
   if (const std::string why = options.validate(); !why.empty()) {
     std::cerr << "rotsync-load: " << why << "\n";

@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -20,6 +21,11 @@ const char* push_mode_name(PushMode mode) noexcept {
   return "?";
 }
 
+std::string default_server() {
+  const char* env = std::getenv("ROTSYNC_SERVER");
+  return env != nullptr && *env != '\0' ? std::string(env) : std::string("127.0.0.1:50051");
+}
+
 std::uint32_t LoadOptions::turning_per_room() const noexcept {
   return static_cast<std::uint32_t>(std::lround(turning * static_cast<double>(objects)));
 }
@@ -35,12 +41,47 @@ std::string LoadOptions::validate() const {
            "--subscribers must be at least 1";
   }
   if (room_prefix.empty()) return "--room-prefix: must not be empty";
+  if (!token.empty() && !token_file.empty()) {
+    return "--token, --token-file: give one of them, not both";
+  }
+  if (tls_cert.empty() != tls_key.empty()) {
+    return "--tls-cert, --tls-key: a client certificate needs both";
+  }
+  if (!tls_server_name.empty() && !uses_tls()) {
+    return "--tls-server-name: needs TLS: add --tls-ca FILE (or --tls)";
+  }
   return {};
 }
 
 void add_flags(CLI::App& app, LoadOptions& o) {
-  app.add_option("--server", o.server, "rotsyncd's gRPC address, HOST:PORT")
+  app.add_option("--server", o.server,
+                 "rotsyncd's gRPC address, HOST:PORT; default $ROTSYNC_SERVER, else "
+                 "127.0.0.1:50051")
       ->capture_default_str();
+  const std::string creds = "Credentials";
+  CLI::Option* token =
+      app.add_option("--token", o.token,
+                     "Bearer token for every call and stream; visible to other users in ps: "
+                     "prefer $ROTSYNC_TOKEN (used when neither --token nor --token-file is "
+                     "given) or --token-file")
+          ->group(creds);
+  app.add_option("--token-file", o.token_file,
+                 "Read the bearer token from FILE (re-read when it changes)")
+      ->excludes(token)
+      ->group(creds);
+  app.add_flag("--tls", o.tls, "TLS, checking the server against the system's CAs")
+      ->group(creds);
+  app.add_option("--tls-ca", o.tls_ca, "TLS, checking the server against the CAs in FILE (PEM)")
+      ->group(creds);
+  app.add_option("--tls-cert", o.tls_cert, "Client certificate chain for mTLS (PEM)")
+      ->group(creds);
+  app.add_option("--tls-key", o.tls_key, "Private key of --tls-cert (PEM)")->group(creds);
+  app.add_option("--tls-server-name", o.tls_server_name,
+                 "The name the server's certificate must carry, when not the address's host")
+      ->group(creds);
+  app.add_flag("--allow-plaintext-token", o.allow_plaintext_token,
+               "Send the token without TLS beyond loopback")
+      ->group(creds);
   app.add_option("--metrics", o.metrics,
                  "rotsyncd's metrics endpoint, HOST:PORT (scraped at the start and "
                  "end of the measured time); empty: do not scrape")

@@ -25,8 +25,11 @@ enum class PushMode {
 // "setTarget", "push", "sync".
 const char* push_mode_name(PushMode mode) noexcept;
 
+// $ROTSYNC_SERVER when it is set and not empty, else "127.0.0.1:50051".
+std::string default_server();
+
 struct LoadOptions {
-  std::string server = "127.0.0.1:50051";
+  std::string server = default_server();
   // The server's Prometheus endpoint (host:port, path /metrics); empty: do
   // not scrape (the report's missed_ticks is then null).
   std::string metrics = "127.0.0.1:9464";
@@ -62,6 +65,24 @@ struct LoadOptions {
   std::string json_path;
   std::string csv_path;
   std::string html_path;
+
+  // Credentials, as the rotsync CLI takes them: a bearer token on every
+  // call and stream (--token, or --token-file, re-read when it changes;
+  // main() falls back to $ROTSYNC_TOKEN), and TLS (--tls with the system's
+  // CAs, --tls-ca FILE, --tls-cert/--tls-key for mTLS, --tls-server-name).
+  // A token is never sent in clear beyond loopback unless
+  // allow_plaintext_token. The token itself is never written to a report:
+  // the report says whether one was used.
+  std::string token;
+  std::string token_file;
+  bool tls = false;
+  std::string tls_ca;
+  std::string tls_cert;
+  std::string tls_key;
+  std::string tls_server_name;
+  bool allow_plaintext_token = false;
+  bool uses_tls() const noexcept { return tls || !tls_ca.empty() || !tls_cert.empty(); }
+  bool uses_token() const noexcept { return !token.empty() || !token_file.empty(); }
 
   // --sweep (load/sweep.h): empty for a single run.
   std::string sweep;  // "subscribers" or "objects"

@@ -54,7 +54,11 @@ nlohmann::json config_json(const LoadOptions& o) {
           {"sweep_steps", o.sweep_steps},
           {"objective_min_fps", o.objective_min_fps},
           {"objective_max_gap_periods", o.objective_max_gap_periods},
-          {"objective_max_errors", o.objective_max_errors}};
+          {"objective_max_errors", o.objective_max_errors},
+          // Whether credentials were used; never the token or the files.
+          {"tls", o.uses_tls()},
+          {"tls_client_certificate", !o.tls_cert.empty()},
+          {"token", o.uses_token()}};
 }
 
 std::string fmt(const char* format, double v) {
@@ -159,6 +163,7 @@ nlohmann::json to_json(const Report& r) {
     j["server"] = nullptr;
   }
   j["server_error"] = r.server_error;
+  j["setup_retries"] = r.setup_retries;
   auto opt = [](const std::optional<double>& v) -> nlohmann::json {
     if (v) return *v;
     return nullptr;
@@ -258,6 +263,9 @@ void print_summary(std::ostream& out, const Report& r) {
       << " subscribers on " << c.connections << " connection(s), " << fmt("%g", r.tick_hz)
       << " Hz, " << fmt("%g", c.push_rate) << " pushes/s via " << push_mode_name(c.push_mode)
       << "\n";
+  out << "  Credentials:     " << (c.uses_tls() ? "TLS" : "plaintext")
+      << (c.tls_cert.empty() ? "" : " with a client certificate") << ", "
+      << (c.uses_token() ? "a bearer token" : "no token") << "\n";
   out << "  Frames:          " << r.frames << " (" << grouped(r.frames_per_second())
       << "/s; per subscriber mean " << fmt("%.2f", r.fps_per_subscriber_mean()) << "/s, min "
       << fmt("%.2f", r.fps_per_subscriber_min()) << "/s)\n";

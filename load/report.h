@@ -70,6 +70,9 @@ struct Report {
   // A push can lag behind its intended time when the client is saturated;
   // that delay is part of push_to_visible. Worst lag seen, microseconds.
   std::uint64_t push_send_lag_max_us = 0;
+  // Set-up and clean-up calls the server refused for the principal's call
+  // or target rate, and that were made again (not errors of the run).
+  std::uint64_t setup_retries = 0;
 
   Histogram gap;              // frame inter-arrival, per subscriber, us
   Histogram push_to_visible;  // intended send time to first moving frame, us
@@ -106,7 +109,9 @@ struct Report {
 //           start_turning, seed,
 //           max_in_flight, server_pid, progress, json, csv, html, sweep,
 //           sweep_factor, sweep_max, sweep_steps, objective_min_fps,
-//           objective_max_gap_periods, objective_max_errors}
+//           objective_max_gap_periods, objective_max_errors,
+//           tls, tls_client_certificate, token (booleans: whether they were
+//           used; the token and the files are never written)}
 //   duration_s, rooms, subscribers, objects, turning_objects, tick_hz,
 //   frames, frames_per_second,
 //   frames_per_second_per_subscriber {mean, min},
@@ -117,6 +122,7 @@ struct Report {
 //   missed_ticks (null when not scraped),
 //   server {ticks, missed_ticks, tick_lateness_ms {count, mean, p50, p99}}
 //       or null, server_error (string, "" when fine),
+//   setup_retries (set-up calls over the server's rate limits, made again),
 //   cpu {server_s, client_s, server_ns_per_object_update} (null when not
 //       known),
 //   server_memory {rss_before_bytes, rss_bytes, peak_rss_bytes} (each null

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "load/histogram.h"
+#include "rotsync/client/credentials.h"
 
 namespace rotsync::load::internal {
 
@@ -289,6 +290,9 @@ struct Shared {
   // counted in `errors` at OnDone, which for a Sync stream waits for its
   // hold; this shows them in the progress line at once.
   std::atomic<int> streams_ended_early{0};
+  // The bearer token of every call and stream (--token, --token-file);
+  // empty: none. Set before the first call; called from any thread.
+  client::TokenSource token;
 };
 
 }  // namespace rotsync::load::internal

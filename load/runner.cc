@@ -39,6 +39,22 @@ namespace v1 = ::rotsync::v1;
 using namespace internal;  // NOLINT: this file is the run those types serve
 using std::chrono::microseconds;
 
+const absl::Status& status_of(const absl::Status& s) { return s; }
+template <typename T>
+absl::Status status_of(const absl::StatusOr<T>& r) {
+  return r.status();
+}
+
+// Whether the server refused a call for the principal's call or target
+// rate (rotsyncd's messages name the setting), which passes with time,
+// unlike its stream and room limits.
+bool over_a_rate(const absl::Status& s) {
+  if (s.code() != absl::StatusCode::kResourceExhausted) return false;
+  const std::string m(s.message());
+  return m.find("--limit-rpcs-per-s") != std::string::npos ||
+         m.find("--limit-targets-per-s") != std::string::npos;
+}
+
 struct UnaryCall {
   grpc::ClientContext context;
   v1::SetTargetRequest request;
@@ -53,10 +69,29 @@ class Run {
   }
 
   absl::StatusOr<Report> execute() {
-    auto client = client::Client::connect(
-        o_.server, {.call_timeout = std::chrono::milliseconds(10'000),
-                    .wait_for_ready = false,
-                    .connect_timeout = std::chrono::milliseconds(5'000)});
+    client::ConnectOptions connect;
+    connect.call_timeout = std::chrono::milliseconds(10'000);
+    connect.wait_for_ready = false;
+    connect.connect_timeout = std::chrono::milliseconds(5'000);
+    if (o_.uses_token()) {
+      connect.token = o_.token_file.empty() ? client::static_token(o_.token)
+                                            : client::token_file(o_.token_file);
+    }
+    connect.allow_plaintext_token = o_.allow_plaintext_token;
+    if (o_.uses_tls()) {
+      client::TlsFiles files;
+      files.root_ca_path = o_.tls_ca;
+      files.cert_chain_path = o_.tls_cert;
+      files.private_key_path = o_.tls_key;
+      auto creds = client::tls_credentials(files);
+      if (!creds.ok()) return creds.status();
+      credentials_ = *std::move(creds);
+      connect.credentials = credentials_;
+      connect.tls_server_name = o_.tls_server_name;
+    }
+    // The raw stubs and reactors below use the same token source.
+    shared_.token = connect.token;
+    auto client = client::Client::connect(o_.server, std::move(connect));
     if (!client.ok()) return client.status();
     client_ = std::make_unique<client::Client>(*std::move(client));
     if (o_.server_pid > 0) {
@@ -67,6 +102,12 @@ class Run {
     if (absl::Status s = setup(); !s.ok()) {
       cleanup_rooms();
       return s;
+    }
+    if (const std::uint64_t n = setup_retries_.load(); n > 0 && o_.progress) {
+      progress_ << "[setup] " << n
+                << " calls were over the server's per-client rate limits and were made "
+                   "again (raise --limit-rpcs-per-s for a faster set-up)\n"
+                << std::flush;
     }
     if (o_.start_turning) {
       if (absl::Status s = start_turning(); !s.ok()) {
@@ -86,6 +127,28 @@ class Run {
  private:
   bool stop_requested() const { return stop_ != nullptr && stop_->load(); }
 
+  // A set-up or clean-up call, made again while the server says the
+  // principal is over its call or target rate: creating thousands of
+  // objects one call each runs into rotsyncd's per-client limits (1,000
+  // calls a second by default, shared by every anonymous caller). Waits
+  // 10 ms, doubling up to 500 ms, for at most 60 s; any other outcome
+  // returns at once. The measured pushes are never retried: there, being
+  // refused is a result.
+  template <typename Call>
+  auto with_backoff(Call call) -> decltype(call()) {
+    auto wait = std::chrono::milliseconds(10);
+    const auto give_up = SteadyClock::now() + std::chrono::seconds(60);
+    for (;;) {
+      auto r = call();
+      if (!over_a_rate(status_of(r)) || SteadyClock::now() > give_up || stop_requested()) {
+        return r;
+      }
+      setup_retries_.fetch_add(1, std::memory_order_relaxed);
+      std::this_thread::sleep_for(wait);
+      wait = std::min(wait * 2, std::chrono::milliseconds(500));
+    }
+  }
+
   absl::Status setup() {
     for (std::uint32_t r = 0; r < o_.rooms; ++r) {
       auto room = std::make_unique<Room>();
@@ -93,14 +156,14 @@ class Run {
       room->index = r;
       std::vector<std::string> ids;
       if (o_.use_existing) {
-        auto got = client_->get_room(room->id);
+        auto got = with_backoff([&] { return client_->get_room(room->id); });
         if (!got.ok()) return annotate(got.status(), "room " + room->id);
         if (r == 0) report_.tick_hz = got->tick_hz;
-        auto objects = client_->list_objects(room->id, 1000);
+        auto objects = with_backoff([&] { return client_->list_objects(room->id, 1000); });
         if (!objects.ok()) return annotate(objects.status(), "objects of " + room->id);
         for (const client::Object& obj : *objects) ids.push_back(obj.object_id);
       } else {
-        auto created = client_->create_room(room->id, o_.tick_hz);
+        auto created = with_backoff([&] { return client_->create_room(room->id, o_.tick_hz); });
         if (!created.ok()) {
           return annotate(created.status(),
                           "creating room " + room->id +
@@ -147,7 +210,7 @@ class Run {
           client::ObjectCreate spec;
           spec.object_id = ids[i];
           spec.max_speed_rad_per_s = o_.speed_rad_per_s;
-          auto obj = client_->create_object(room_id, spec);
+          auto obj = with_backoff([&] { return client_->create_object(room_id, spec); });
           if (!obj.ok()) {
             std::lock_guard lock(mu);
             if (first_error.ok()) {
@@ -175,7 +238,7 @@ class Run {
         batch.emplace_back(room->slots[i]->object_id,
                            client::Target::quaternion(math::Quat(q.w, q.x, q.y, q.z)));
         if (batch.size() == kBatch || i + 1 == room->slots.size()) {
-          auto done = client_->batch_set_targets(room->id, batch);
+          auto done = with_backoff([&] { return client_->batch_set_targets(room->id, batch); });
           if (!done.ok()) return annotate(done.status(), "initial targets for " + room->id);
           batch.clear();
         }
@@ -209,7 +272,9 @@ class Run {
       args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
       args.SetInt("rotsync_load.channel_index", static_cast<int>(i));
       args.SetMaxReceiveMessageSize(-1);  // snapshots of big rooms
-      auto channel = grpc::CreateCustomChannel(o_.server, grpc::InsecureChannelCredentials(), args);
+      if (!o_.tls_server_name.empty()) args.SetSslTargetNameOverride(o_.tls_server_name);
+      auto channel = grpc::CreateCustomChannel(
+          o_.server, credentials_ ? credentials_ : grpc::InsecureChannelCredentials(), args);
       stubs_.push_back(v1::RotsyncService::NewStub(channel));
       channels_.push_back(std::move(channel));
     }
@@ -326,6 +391,7 @@ class Run {
     fill_target(scratch, t);
     *call->request.mutable_target() = scratch.target();
     call->context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    authorize(shared_, call->context);
     in_flight_.fetch_add(1);
     stub_for(k).async()->SetTarget(&call->context, &call->request, &call->response,
                                    [this, call](grpc::Status status) {
@@ -547,7 +613,8 @@ class Run {
     if (!client_) return;
     for (auto& room : rooms_) {
       if (!room->created) continue;
-      if (absl::Status s = client_->delete_room(room->id); !s.ok()) {
+      if (absl::Status s = with_backoff([&] { return client_->delete_room(room->id); });
+          !s.ok()) {
         shared_.errors.add(std::string(code_name(static_cast<int>(s.code()))) + " (cleanup)");
       }
       room->created = false;
@@ -555,6 +622,7 @@ class Run {
   }
 
   void finish_report() {
+    report_.setup_retries = setup_retries_.load();
     report_.rooms = rooms_.size();
     report_.subscribers = subscribers_.size();
     report_.errors = shared_.errors.snapshot();
@@ -566,6 +634,8 @@ class Run {
   Report report_;
   Shared shared_;
   std::unique_ptr<client::Client> client_;
+  std::shared_ptr<grpc::ChannelCredentials> credentials_;  // null: plaintext
+  std::atomic<std::uint64_t> setup_retries_{0};
   std::vector<std::unique_ptr<Room>> rooms_;
   std::vector<std::unique_ptr<v1::RotsyncService::Stub>> stubs_;
   std::vector<std::shared_ptr<grpc::Channel>> channels_;  // the stubs' channels

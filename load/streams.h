@@ -20,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include "absl/status/statusor.h"
 #include "load/frame_wire.h"
 #include "load/run_state.h"
 #include "rotsync/v1/rotsync.grpc.pb.h"
@@ -145,6 +146,20 @@ inline const grpc::internal::RpcMethod& sync_method() {
   return m;
 }
 
+// Adds the run's bearer token, if any, to a call's context
+// ("authorization: Bearer ..."). A failing token source is counted as
+// TOKEN_SOURCE and the call goes without, so the server refuses it and the
+// run reports that as well.
+inline void authorize(Shared& shared, grpc::ClientContext& context) {
+  if (!shared.token) return;
+  absl::StatusOr<std::string> token = shared.token();
+  if (!token.ok()) {
+    shared.errors.add("TOKEN_SOURCE");
+    return;
+  }
+  context.AddMetadata("authorization", "Bearer " + *token);
+}
+
 class SubscribeReader final : public Subscriber,
                               public grpc::ClientReadReactor<grpc::ByteBuffer> {
  public:
@@ -152,6 +167,7 @@ class SubscribeReader final : public Subscriber,
 
   void start(grpc::ChannelInterface& channel) {
     request_.set_room_id(room_.id);
+    authorize(shared_, context_);
     shared_.streams.add();
     grpc::internal::ClientCallbackReaderFactory<grpc::ByteBuffer>::Create(
         &channel, subscribe_method(), &context_, &request_, this);
@@ -190,6 +206,7 @@ class SyncStreamer final : public Subscriber,
 
   void start(grpc::ChannelInterface& channel) {
     out_.mutable_subscribe()->set_room_id(room_.id);
+    authorize(shared_, context_);
     shared_.streams.add();
     grpc::internal::ClientCallbackReaderWriterFactory<v1::SyncRequest, grpc::ByteBuffer>::Create(
         &channel, sync_method(), &context_, this);
@@ -258,6 +275,7 @@ class TargetStreamer final : public grpc::ClientWriteReactor<v1::PushTargetsRequ
   TargetStreamer(Shared& shared, Room& room) : shared_(shared), room_(room) {}
 
   void start(v1::RotsyncService::Stub& stub) {
+    authorize(shared_, context_);
     shared_.streams.add();
     stub.async()->PushTargets(&context_, &response_, this);
     AddHold();  // as SyncStreamer's: writes start on the pusher thread

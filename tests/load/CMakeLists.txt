@@ -29,7 +29,8 @@ if(TARGET rotsyncd)
   find_package(nlohmann_json 3.11 CONFIG REQUIRED)
   add_executable(rotsync_load_smoke_test smoke_test.cc)
   target_link_libraries(rotsync_load_smoke_test PRIVATE
-    rotsync::client rotsync_test_support nlohmann_json::nlohmann_json
+    rotsync::client rotsync_test_support rotsync_test_credentials
+    nlohmann_json::nlohmann_json
     GTest::gtest_main)
   target_compile_definitions(rotsync_load_smoke_test PRIVATE
     ROTSYNC_LOAD_PATH="$<TARGET_FILE:rotsync-load>")

@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -17,9 +19,11 @@
 
 #include "rotsync/client/client.h"
 #include "tests/support/rotsyncd_process.h"
+#include "tests/support/test_credentials.h"
 
 namespace {
 
+using rotsync::testing::RotsyncdOptions;
 using rotsync::testing::RotsyncdProcess;
 
 std::string read_all(const std::string& path) {
@@ -252,6 +256,150 @@ TEST(LoadSmokeSetup, UseExistingRunsOnTheRoomAndKeepsIt) {
   auto objects = client->list_objects("mine-0");
   ASSERT_TRUE(objects.ok()) << objects.status();
   EXPECT_EQ(objects->size(), 4u);
+}
+
+// --- credentials -------------------------------------------------------------
+
+// A rotsyncd that needs a token on every call, over TLS: every path of the
+// harness (the client library's set-up calls, unary SetTarget on raw stubs,
+// Subscribe, Sync and PushTargets reactors) must carry the token, or the
+// run counts UNAUTHENTICATED errors.
+class LoadSmokeCredentials : public ::testing::TestWithParam<const char*> {
+ protected:
+  void SetUp() override {
+    auto dir = rotsync::testing::TempDir::make();
+    ASSERT_TRUE(dir.ok()) << dir.status();
+    dir_.emplace(*std::move(dir));
+    auto keys = rotsync::testing::TestKeys::make(dir_->path(),
+                                                 {{"k", rotsync::auth::Algorithm::kEdDSA}});
+    ASSERT_TRUE(keys.ok()) << keys.status();
+    auto token = keys->mint("k", rotsync::testing::backend("load"));
+    ASSERT_TRUE(token.ok()) << token.status();
+    token_ = *token;
+    token_path_ = dir_->file("token");
+    ASSERT_TRUE(rotsync::testing::write_file(token_path_, token_ + "\n", 0600).ok());
+    auto ca = rotsync::testing::TestCa::make(dir_->path(), "ca");
+    ASSERT_TRUE(ca.ok()) << ca.status();
+    ca_path_ = ca->cert_path();
+    auto cert = ca->issue("server", "localhost", "DNS:localhost,IP:127.0.0.1",
+                          rotsync::testing::CertUse::kServer);
+    ASSERT_TRUE(cert.ok()) << cert.status();
+    RotsyncdOptions o;
+    o.auth_keys = keys->jwks_path();
+    o.tls_cert = cert->cert_path;
+    o.tls_key = cert->key_path;
+    auto server = RotsyncdProcess::start(o);
+    ASSERT_TRUE(server.ok()) << server.status();
+    server_ = *std::move(server);
+  }
+
+  // Runs the harness with `env` before it on the shell line; its exit status.
+  int run(const std::string& env, const std::string& args, const std::string& name,
+          std::string& output) {
+    const std::string out_path = dir_->file(name + ".out");
+    const std::string command = env + " " + ROTSYNC_LOAD_PATH + " --server " +
+                                server_->address() + " --metrics " +
+                                server_->metrics_address() + " " + args + " > " + out_path +
+                                " 2>&1";
+    const int status = std::system(command.c_str());
+    output = read_all(out_path);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  std::optional<rotsync::testing::TempDir> dir_;
+  std::unique_ptr<RotsyncdProcess> server_;
+  std::string token_;
+  std::string token_path_;
+  std::string ca_path_;
+};
+
+TEST_P(LoadSmokeCredentials, EveryCallCarriesTheTokenOverTlsAndTheReportSaysSo) {
+  const std::string mode = GetParam();
+  // Each mode takes the token another way.
+  std::string env;
+  std::string token_flag;
+  if (mode == "setTarget") {
+    env = "ROTSYNC_TOKEN=\"$(cat " + token_path_ + ")\"";
+  } else if (mode == "push") {
+    token_flag = "--token-file " + token_path_;
+  } else {
+    token_flag = "--token \"$(cat " + token_path_ + ")\"";
+  }
+  const std::string json_path = dir_->file(mode + ".json");
+  std::string output;
+  const int rc = run(env,
+                     token_flag + " --tls-ca " + ca_path_ +
+                         " --objects 20 --turning 0.5 --subscribers 2 --latency-subscribers 1"
+                         " --connections 2 --push-rate 20 --push-mode " +
+                         mode + " --duration 1 --warmup 0.3 --no-progress --json " + json_path,
+                     mode, output);
+  ASSERT_EQ(rc, 0) << output;
+  const std::string json_text = read_all(json_path);
+  const nlohmann::json j = nlohmann::json::parse(json_text);
+  SCOPED_TRACE(j.dump(2));
+  EXPECT_TRUE(j["errors"].empty());
+  EXPECT_TRUE(j["config"]["tls"].get<bool>());
+  EXPECT_TRUE(j["config"]["token"].get<bool>());
+  EXPECT_FALSE(j["config"]["tls_client_certificate"].get<bool>());
+  EXPECT_GT(j["frames"].get<double>(), 0);
+  EXPECT_GT(j["pushes"]["visible"].get<double>(), 0);
+  EXPECT_NE(output.find("Credentials:     TLS, a bearer token"), std::string::npos) << output;
+  // The token is in neither the report nor the output.
+  EXPECT_EQ(json_text.find(token_), std::string::npos);
+  EXPECT_EQ(output.find(token_), std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(PushModes, LoadSmokeCredentials,
+                         ::testing::Values("setTarget", "push", "sync"),
+                         [](const ::testing::TestParamInfo<const char*>& param_info) {
+                           return std::string(param_info.param);
+                         });
+
+TEST_F(LoadSmokeCredentials, WithoutATokenTheSetupIsRefused) {
+  std::string output;
+  const int rc = run("", "--tls-ca " + ca_path_ + " --objects 2 --duration 0.5 --warmup 0",
+                     "none", output);
+  EXPECT_EQ(rc, 2) << output;
+  EXPECT_NE(output.find("UNAUTHENTICATED"), std::string::npos) << output;
+}
+
+TEST_F(LoadSmokeCredentials, WithoutTlsTheHandshakeFails) {
+  std::string output;
+  const int rc = run("", "--token-file " + token_path_ + " --objects 2 --duration 0.5 --warmup 0",
+                     "plain", output);
+  EXPECT_EQ(rc, 2) << output;
+  EXPECT_NE(output.find("UNAVAILABLE"), std::string::npos) << output;
+}
+
+TEST(LoadSmokeLimits, SetupCallsOverTheCallRateAreMadeAgain) {
+  // 41 set-up calls (a room, 40 objects) against a burst of 10 and 40
+  // calls a second: a third of a second of refusals, retried.
+  RotsyncdOptions o;
+  o.extra_args = {"--limit-rpcs-per-s", "40", "--limit-rpc-burst", "10"};
+  auto server = RotsyncdProcess::start(o);
+  ASSERT_TRUE(server.ok()) << server.status();
+  const std::string json_path = ::testing::TempDir() + "rotsync_load_smoke_limits.json";
+  const std::string out_path = ::testing::TempDir() + "rotsync_load_smoke_limits.out";
+  const std::string command = std::string(ROTSYNC_LOAD_PATH) + " --server " +
+                              (*server)->address() + " --metrics " +
+                              (*server)->metrics_address() +
+                              " --objects 40 --subscribers 1 --push-rate 0 --duration 0.5"
+                              " --warmup 0 --json " +
+                              json_path + " > " + out_path + " 2>&1";
+  const int status = std::system(command.c_str());
+  const std::string output = read_all(out_path);
+  ASSERT_TRUE(WIFEXITED(status)) << output;
+  ASSERT_EQ(WEXITSTATUS(status), 0) << output;
+  const nlohmann::json j = nlohmann::json::parse(read_all(json_path));
+  EXPECT_TRUE(j["errors"].empty()) << j["errors"];
+  EXPECT_EQ(j["objects"].get<int>(), 40);
+  EXPECT_GT(j["setup_retries"].get<int>(), 0);
+  EXPECT_NE(output.find("[setup]"), std::string::npos) << output;
+  auto client = rotsync::client::Client::connect((*server)->address());
+  ASSERT_TRUE(client.ok());
+  auto rooms = client->list_rooms();
+  ASSERT_TRUE(rooms.ok()) << rooms.status();
+  EXPECT_TRUE(rooms->empty());  // cleaned up, through the same limit
 }
 
 }  // namespace
