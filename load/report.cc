@@ -144,7 +144,9 @@ nlohmann::json to_json(const Report& r) {
   j["pushes"] = {{"sent", r.pushes_sent},
                  {"visible", r.pushes_visible},
                  {"visible_samples", r.push_to_visible.count()},
-                 {"send_lag_max_ms", us_to_ms(r.push_send_lag_max_us)}};
+                 {"send_lag_max_ms", us_to_ms(r.push_send_lag_max_us)},
+                 {"sent_in_window", r.pushes_sent_in_window},
+                 {"set_targets_completed_in_window", r.set_targets_completed_in_window}};
   j["gap_ms"] = percentiles_ms(r.gap);
   j["push_to_visible_ms"] = percentiles_ms(r.push_to_visible);
   j["staleness_ms"] = percentiles_ms(r.staleness);
@@ -277,7 +279,18 @@ void print_summary(std::ostream& out, const Report& r) {
                     : 0.0;
   out << "  Pushes:          sent " << r.pushes_sent << ", seen moving " << r.pushes_visible << " ("
       << fmt("%.1f", visible_pct) << "%), worst send lag "
-      << fmt("%.3f", us_to_ms(r.push_send_lag_max_us)) << " ms\n";
+      << fmt("%.3f", us_to_ms(r.push_send_lag_max_us)) << " ms; during the measured time "
+      << r.pushes_sent_in_window << " sent ("
+      << grouped(r.duration_s > 0 ? static_cast<double>(r.pushes_sent_in_window) / r.duration_s : 0)
+      << "/s)";
+  if (c.push_mode == PushMode::kSetTarget) {
+    out << ", " << r.set_targets_completed_in_window << " SetTarget calls completed ("
+        << grouped(r.duration_s > 0
+                       ? static_cast<double>(r.set_targets_completed_in_window) / r.duration_s
+                       : 0)
+        << "/s)";
+  }
+  out << "\n";
   if (r.server) {
     out << "  Server:          " << static_cast<std::uint64_t>(r.server->ticks) << " ticks, "
         << static_cast<std::uint64_t>(r.server->missed_ticks) << " missed; tick lateness mean "

@@ -70,6 +70,14 @@ struct Report {
   // A push can lag behind its intended time when the client is saturated;
   // that delay is part of push_to_visible. Worst lag seen, microseconds.
   std::uint64_t push_send_lag_max_us = 0;
+  // Pushes whose intended time is in the measured window are pushes_sent.
+  // A saturated push loop (a push rate above what the harness or server can
+  // do) falls behind its schedule and then sends, during the window, pushes
+  // that were due before it: these count what was actually sent during the
+  // window, whatever its intended time, and (setTarget) the calls that
+  // completed OK during it. Throughput is these over duration_s.
+  std::uint64_t pushes_sent_in_window = 0;
+  std::uint64_t set_targets_completed_in_window = 0;
   // Set-up and clean-up calls the server refused for the principal's call
   // or target rate, and that were made again (not errors of the run).
   std::uint64_t setup_retries = 0;
@@ -116,7 +124,8 @@ struct Report {
 //   frames, frames_per_second,
 //   frames_per_second_per_subscriber {mean, min},
 //   object_updates, object_updates_per_second, bytes, bytes_per_second,
-//   pushes {sent, visible, visible_samples, send_lag_max_ms},
+//   pushes {sent, visible, visible_samples, send_lag_max_ms, sent_in_window,
+//           set_targets_completed_in_window},
 //   gap_ms, push_to_visible_ms, staleness_ms
 //       each {count, min, mean, p50, p90, p99, p999, max},
 //   missed_ticks (null when not scraped),

@@ -127,6 +127,12 @@ class Run {
  private:
   bool stop_requested() const { return stop_ != nullptr && stop_->load(); }
 
+  // Whether a steady-clock time is within the measured window.
+  bool in_window(std::int64_t steady_us_now) const {
+    return steady_us_now >= shared_.measure_start_us.load() &&
+           steady_us_now < shared_.measure_end_us.load();
+  }
+
   // A set-up or clean-up call, made again while the server says the
   // principal is over its call or target rate: creating thousands of
   // objects one call each runs into rotsyncd's per-client limits (1,000
@@ -354,7 +360,9 @@ class Run {
       }
       const bool measured = intended_us >= shared_.measure_start_us.load() &&
                             intended_us < shared_.measure_end_us.load();
-      const std::uint64_t lag = positive_us(steady_us(SteadyClock::now()) - intended_us);
+      const std::int64_t now_us = steady_us(SteadyClock::now());
+      const std::uint64_t lag = positive_us(now_us - intended_us);
+      if (in_window(now_us)) sent_in_window_.fetch_add(1, std::memory_order_relaxed);
       if (measured) {
         pushes_sent_.fetch_add(1, std::memory_order_relaxed);
         std::uint64_t prev = send_lag_max_us_.load();
@@ -395,7 +403,11 @@ class Run {
     in_flight_.fetch_add(1);
     stub_for(k).async()->SetTarget(&call->context, &call->request, &call->response,
                                    [this, call](grpc::Status status) {
-                                     if (!status.ok()) shared_.errors.add(code_name(status.error_code()));
+                                     if (!status.ok()) {
+                                       shared_.errors.add(code_name(status.error_code()));
+                                     } else if (in_window(steady_us(SteadyClock::now()))) {
+                                       completed_in_window_.fetch_add(1, std::memory_order_relaxed);
+                                     }
                                      delete call;
                                      std::lock_guard lock(in_flight_mu_);
                                      in_flight_.fetch_sub(1);
@@ -587,6 +599,8 @@ class Run {
     stop_pushing_.store(true);
     if (pusher_.joinable()) pusher_.join();
     report_.pushes_sent = pushes_sent_.load();
+    report_.pushes_sent_in_window = sent_in_window_.load();
+    report_.set_targets_completed_in_window = completed_in_window_.load();
     report_.pushes_visible = shared_.pushes_visible.load();
     report_.push_send_lag_max_us = send_lag_max_us_.load();
     {
@@ -645,6 +659,8 @@ class Run {
   std::thread pusher_;
   std::atomic<bool> stop_pushing_{false};
   std::atomic<std::uint64_t> pushes_sent_{0};
+  std::atomic<std::uint64_t> sent_in_window_{0};
+  std::atomic<std::uint64_t> completed_in_window_{0};
   std::uint64_t pushes_reported_ = 0;
   std::atomic<std::uint64_t> send_lag_max_us_{0};
   std::atomic<int> in_flight_{0};

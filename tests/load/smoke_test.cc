@@ -99,6 +99,13 @@ TEST_P(LoadSmoke, ReportIsPlausibleAndConsistent) {
   const double visible = j["pushes"]["visible"].get<double>();
   EXPECT_GE(visible, 0.8 * sent);
   EXPECT_LE(visible, sent);
+  // Not saturated: what was sent during the window is what was due in it.
+  EXPECT_NEAR(j["pushes"]["sent_in_window"].get<double>(), sent, 2);
+  if (mode == "setTarget") {
+    EXPECT_NEAR(j["pushes"]["set_targets_completed_in_window"].get<double>(), sent, 2);
+  } else {
+    EXPECT_EQ(j["pushes"]["set_targets_completed_in_window"].get<double>(), 0);
+  }
   const double samples = j["push_to_visible_ms"]["count"].get<double>();
   EXPECT_EQ(samples, visible);
   EXPECT_GT(j["push_to_visible_ms"]["p50"].get<double>(), 0);
@@ -144,6 +151,37 @@ INSTANTIATE_TEST_SUITE_P(PushModes, LoadSmoke, ::testing::Values("setTarget", "p
                          [](const ::testing::TestParamInfo<const char*>& param_info) {
                            return std::string(param_info.param);
                          });
+
+TEST(LoadSmokeThroughput, ASaturatedPushLoopCountsWhatItSentDuringTheWindow) {
+  // Far more SetTarget calls asked for than can be made, at most 20 at
+  // once: the loop falls behind its schedule at once, so the pushes due in
+  // the window are few (or none); what was sent and completed during it is
+  // the throughput. (Limits raised: this measures the loop, not them.)
+  RotsyncdOptions o;
+  o.extra_args = {"--limit-rpcs-per-s", "1000000000", "--limit-rpc-burst", "1000000000"};
+  auto server = RotsyncdProcess::start(o);
+  ASSERT_TRUE(server.ok()) << server.status();
+  const std::string json_path = ::testing::TempDir() + "rotsync_load_smoke_saturated.json";
+  const std::string out_path = ::testing::TempDir() + "rotsync_load_smoke_saturated.out";
+  const std::string command = std::string(ROTSYNC_LOAD_PATH) + " --server " +
+                              (*server)->address() + " --metrics '' --objects 10"
+                              " --subscribers 1 --push-rate 10000000 --max-in-flight 20"
+                              " --duration 1 --warmup 0.5 --no-progress --json " +
+                              json_path + " > " + out_path + " 2>&1";
+  const int status = std::system(command.c_str());
+  const std::string output = read_all(out_path);
+  ASSERT_TRUE(WIFEXITED(status)) << output;
+  ASSERT_EQ(WEXITSTATUS(status), 0) << output;
+  const nlohmann::json j = nlohmann::json::parse(read_all(json_path));
+  SCOPED_TRACE(j["pushes"].dump());
+  const double in_window = j["pushes"]["sent_in_window"].get<double>();
+  const double completed = j["pushes"]["set_targets_completed_in_window"].get<double>();
+  EXPECT_GT(completed, 100);  // a few thousand a second on any machine
+  EXPECT_LE(completed, in_window + 20);  // at most max-in-flight from before it
+  // Due in the window (10,000,000/s x 1 s) is far more than was sent.
+  EXPECT_LT(j["pushes"]["sent"].get<double>(), 0.5 * 1e7);
+  EXPECT_TRUE(j["errors"].empty());
+}
 
 TEST(LoadSmokeSetup, ExistingRoomWithoutUseExistingFailsAndLeavesIt) {
   auto server = RotsyncdProcess::start();
