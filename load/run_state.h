@@ -13,7 +13,10 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -71,10 +74,11 @@ inline Quat random_quat(std::mt19937_64& rng) {
 // Errors by status code name, from any thread.
 class ErrorCounts {
  public:
-  void add(const std::string& code) {
+  void add(const std::string& code, std::uint64_t n = 1) {
+    if (n == 0) return;
     std::lock_guard lock(mu_);
-    ++counts_[code];
-    total_.fetch_add(1, std::memory_order_relaxed);
+    counts_[code] += n;
+    total_.fetch_add(n, std::memory_order_relaxed);
   }
   std::uint64_t total() const { return total_.load(std::memory_order_relaxed); }
   std::map<std::string, std::uint64_t> snapshot() const {
@@ -156,19 +160,31 @@ struct PendingTarget {
   Quat target;
 };
 
-// Pushes waiting for a stream's one write in flight; a write takes all
-// that queued meanwhile (so a stream batches by itself under load).
+// Pushes waiting for a stream's one write in flight; a write takes what
+// queued meanwhile (so a stream batches by itself under load), at most
+// kMaxBatch targets a message (well under rotsyncd's --max-batch-targets,
+// message size and target burst, whose excess would end the stream). When
+// the server holds a stream back (a principal over its target rate) and
+// the open-loop pusher keeps going, the queue is bounded: beyond
+// kMaxQueued, pushes are dropped and counted (dropped()), which the run
+// reports as error CLIENT_QUEUE_FULL.
 class WriteQueue {
  public:
+  static constexpr std::size_t kMaxBatch = 10'000;
+  static constexpr std::size_t kMaxQueued = 1'000'000;
+
   // True: the caller must start a write with `batch` now.
   bool enqueue(PendingTarget t, std::vector<PendingTarget>& batch) {
     std::lock_guard lock(mu_);
     if (dead_) return false;
+    if (queue_.size() >= kMaxQueued) {
+      ++dropped_;
+      return false;
+    }
     queue_.push_back(t);
     if (writing_) return false;
     writing_ = true;
-    batch.swap(queue_);
-    queue_.clear();
+    take(batch);
     return true;
   }
   enum class Next { kWrite, kIdle, kWritesDone };
@@ -176,8 +192,7 @@ class WriteQueue {
   Next next(std::vector<PendingTarget>& batch) {
     std::lock_guard lock(mu_);
     if (!queue_.empty() && !dead_) {
-      batch.swap(queue_);
-      queue_.clear();
+      take(batch);
       return Next::kWrite;
     }
     writing_ = false;
@@ -201,6 +216,11 @@ class WriteQueue {
     dead_ = true;
     queue_.clear();
   }
+  // Pushes refused because the queue was full.
+  std::uint64_t dropped() const {
+    std::lock_guard lock(mu_);
+    return dropped_;
+  }
   // Write in flight before the first enqueue (Sync's subscribe message).
   void mark_writing() {
     std::lock_guard lock(mu_);
@@ -208,8 +228,16 @@ class WriteQueue {
   }
 
  private:
-  std::mutex mu_;
-  std::vector<PendingTarget> queue_;
+  // The first kMaxBatch queued, in order (mu_ held).
+  void take(std::vector<PendingTarget>& batch) {
+    const std::size_t n = std::min(queue_.size(), kMaxBatch);
+    batch.assign(queue_.begin(), queue_.begin() + static_cast<std::ptrdiff_t>(n));
+    queue_.erase(queue_.begin(), queue_.begin() + static_cast<std::ptrdiff_t>(n));
+  }
+
+  mutable std::mutex mu_;
+  std::deque<PendingTarget> queue_;
+  std::uint64_t dropped_ = 0;
   bool writing_ = false;
   bool closing_ = false;
   bool done_sent_ = false;

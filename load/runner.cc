@@ -290,6 +290,16 @@ class Run {
   grpc::Channel& channel_for(std::size_t n) { return *channels_[n % channels_.size()]; }
 
   void start_streams() {
+    // The rooms' PushTargets streams first: under the server's per-principal
+    // stream limit (--limit-streams), the subscribers beyond it are then
+    // the ones refused, not a room's one pusher.
+    if (o_.push_mode == PushMode::kPush && o_.push_rate > 0) {
+      for (std::size_t r = 0; r < rooms_.size(); ++r) {
+        auto pusher = std::make_unique<TargetStreamer>(shared_, *rooms_[r]);
+        pusher->start(stub_for(r));
+        target_streams_.push_back(std::move(pusher));
+      }
+    }
     std::size_t n = 0;
     for (auto& room : rooms_) {
       for (std::uint32_t s = 0; s < o_.subscribers; ++s, ++n) {
@@ -306,13 +316,6 @@ class Run {
           room->subscribers.push_back(sub.get());
           subscribers_.push_back(std::move(sub));
         }
-      }
-    }
-    if (o_.push_mode == PushMode::kPush && o_.push_rate > 0) {
-      for (std::size_t r = 0; r < rooms_.size(); ++r) {
-        auto pusher = std::make_unique<TargetStreamer>(shared_, *rooms_[r]);
-        pusher->start(stub_for(r));
-        target_streams_.push_back(std::move(pusher));
       }
     }
     // The snapshots: connection set-up is not part of the warm-up.

@@ -248,6 +248,7 @@ class SyncStreamer final : public Subscriber,
   }
   void OnDone(const grpc::Status& status) override {
     on_done(status);
+    shared_.errors.add("CLIENT_QUEUE_FULL", queue_.dropped());
     shared_.streams.done();
   }
 
@@ -316,6 +317,7 @@ class TargetStreamer final : public grpc::ClientWriteReactor<v1::PushTargetsRequ
     if (!status.ok() && !(shared_.stopping.load() && status.error_code() == grpc::StatusCode::CANCELLED)) {
       shared_.errors.add(code_name(status.error_code()));
     }
+    shared_.errors.add("CLIENT_QUEUE_FULL", queue_.dropped());
     shared_.streams.done();
   }
 

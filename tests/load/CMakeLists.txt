@@ -2,6 +2,7 @@
 #   rotsync_load_histogram_test  the histogram against known streams (unit)
 #   rotsync_load_report_test     the report's JSON shape and CSV (unit)
 #   rotsync_load_frame_wire_test the frame wire reader against protobuf (unit)
+#   rotsync_load_write_queue_test the streams' write queue: batches, bounds (unit)
 #   rotsync_load_smoke_test      a short run of build/bin/rotsync-load against
 #                                a real rotsyncd (service; only with rotsyncd)
 add_executable(rotsync_load_histogram_test histogram_test.cc)
@@ -23,6 +24,13 @@ target_link_libraries(rotsync_load_frame_wire_test PRIVATE
   rotsync_load rotsync::proto GTest::gtest_main)
 rotsync_warnings(rotsync_load_frame_wire_test)
 gtest_discover_tests(rotsync_load_frame_wire_test
+  PROPERTIES LABELS "unit" TIMEOUT 60)
+
+add_executable(rotsync_load_write_queue_test write_queue_test.cc)
+target_link_libraries(rotsync_load_write_queue_test PRIVATE
+  rotsync_load rotsync::client GTest::gtest_main)
+rotsync_warnings(rotsync_load_write_queue_test)
+gtest_discover_tests(rotsync_load_write_queue_test
   PROPERTIES LABELS "unit" TIMEOUT 60)
 
 if(TARGET rotsyncd)
