@@ -16,8 +16,12 @@
 // Credentials (credentials.h): a bearer token from a TokenSource, attached
 // to every call as `authorization: Bearer <token>`, and TLS or mTLS channel
 // credentials:
+//   TlsFiles files;
+//   files.root_ca_path = "ca.pem";
+//   auto tls = tls_credentials(files);
+//   if (!tls.ok()) return tls.status();
 //   ConnectOptions o;
-//   o.credentials = *tls_credentials({.root_ca_path = "ca.pem"});
+//   o.credentials = *tls;
 //   o.token = token_file("/run/secrets/rotsync-token");
 //   auto client = Client::connect("rotsync.example:50051", o);
 // rotsyncd refuses a call without a valid credential with UNAUTHENTICATED
@@ -102,9 +106,9 @@ struct ConnectOptions {
   // from_channel().
   std::string tls_server_name;
   // Called at the start of every unary call and stream for the bearer
-  // token to attach (static_token(), token_file(), or your own); empty
-  // (no target): no token, e.g. for mTLS, or a server without
-  // authentication.
+  // token to attach (static_token(), token_file(), or your own); empty:
+  // no token, e.g. for mTLS, or for a server without authentication (which
+  // refuses calls that carry one).
   TokenSource token;
   // connect() refuses to send a token over a plaintext channel to an
   // address that is not loopback (127.0.0.0/8, ::1, localhost, a unix:

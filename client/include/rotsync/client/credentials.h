@@ -7,9 +7,11 @@
 // fresh token whenever it likes (token_file() follows a file that is
 // rewritten, as Kubernetes projected service-account tokens are).
 //
-//   ConnectOptions o;
-//   auto tls = tls_credentials({.root_ca_path = "/etc/rotsync/ca.pem"});
+//   TlsFiles files;
+//   files.root_ca_path = "/etc/rotsync/ca.pem";
+//   auto tls = tls_credentials(files);
 //   if (!tls.ok()) return tls.status();
+//   ConnectOptions o;
 //   o.credentials = *tls;
 //   o.token = token_file("/var/run/secrets/rotsync/token");
 //   auto client = Client::connect("rotsync.internal:50051", o);
