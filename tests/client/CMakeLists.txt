@@ -51,8 +51,8 @@ endif()
 
 add_executable(rotsync_client_auth_test auth_test.cc)
 target_link_libraries(rotsync_client_auth_test PRIVATE
-  rotsync::client rotsync_test_support rotsync_test_credentials GTest::gmock
-  GTest::gtest_main)
+  rotsync::client rotsync_test_support rotsync_test_credentials gRPC::grpc++
+  GTest::gmock GTest::gtest_main)
 rotsync_warnings(rotsync_client_auth_test)
 if(TARGET rotsyncd)
   gtest_discover_tests(rotsync_client_auth_test

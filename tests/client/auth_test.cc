@@ -17,6 +17,9 @@
 #include <vector>
 
 #include <gmock/gmock.h>
+#include <grpcpp/create_channel.h>
+#include <grpcpp/security/credentials.h>
+#include <grpcpp/support/channel_arguments.h>
 #include <gtest/gtest.h>
 
 #include "rotsync/client/client.h"
@@ -152,6 +155,32 @@ TEST_F(TokenTest, EdDsaAndHs256BackendTokensAreAccepted) {
     EXPECT_TRUE(c.get_room(room).ok());
     EXPECT_TRUE(c.delete_room(room).ok());
   }
+}
+
+TEST_F(TokenTest, FromChannelAttachesTheTokenToACallersChannel) {
+  // A channel the caller made (its own arguments); the token source still
+  // applies to every call and stream.
+  grpc::ChannelArguments args;
+  args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
+  auto channel =
+      grpc::CreateCustomChannel(server_->address(), grpc::InsecureChannelCredentials(), args);
+  ConnectOptions o;
+  o.token = static_token(mint("ed-1", backend("game-1")));
+  o.connect_timeout = seconds(5);
+  auto c = Client::from_channel(channel, o);
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->address(), "");
+  auto r = c->create_room(room_, 30);
+  ASSERT_TRUE(r.ok()) << r.status();
+  Subscription sub = c->subscribe(room_);
+  Watchdog dog(sub, seconds(10));
+  EXPECT_TRUE(sub.next().has_value()) << sub.status();
+  sub.cancel();
+  EXPECT_TRUE(c->delete_room(room_).ok());
+  // Without the token the same channel is refused.
+  auto bare = Client::from_channel(channel);
+  ASSERT_TRUE(bare.ok());
+  EXPECT_EQ(bare->list_rooms().status().code(), absl::StatusCode::kUnauthenticated);
 }
 
 TEST_F(TokenTest, RolesDecide) {
