@@ -70,6 +70,17 @@ struct Report {
   // A push can lag behind its intended time when the client is saturated;
   // that delay is part of push_to_visible. Worst lag seen, microseconds.
   std::uint64_t push_send_lag_max_us = 0;
+  // Pushes whose intended time is in the measured window are pushes_sent.
+  // A saturated push loop (a push rate above what the harness or server can
+  // do) falls behind its schedule and then sends, during the window, pushes
+  // that were due before it: these count what was actually sent during the
+  // window, whatever its intended time, and (setTarget) the calls that
+  // completed OK during it. Throughput is these over duration_s.
+  std::uint64_t pushes_sent_in_window = 0;
+  std::uint64_t set_targets_completed_in_window = 0;
+  // Set-up and clean-up calls the server refused for the principal's call
+  // or target rate, and that were made again (not errors of the run).
+  std::uint64_t setup_retries = 0;
 
   Histogram gap;              // frame inter-arrival, per subscriber, us
   Histogram push_to_visible;  // intended send time to first moving frame, us
@@ -106,17 +117,21 @@ struct Report {
 //           start_turning, seed,
 //           max_in_flight, server_pid, progress, json, csv, html, sweep,
 //           sweep_factor, sweep_max, sweep_steps, objective_min_fps,
-//           objective_max_gap_periods, objective_max_errors}
+//           objective_max_gap_periods, objective_max_errors,
+//           tls, tls_client_certificate, token (booleans: whether they were
+//           used; the token and the files are never written)}
 //   duration_s, rooms, subscribers, objects, turning_objects, tick_hz,
 //   frames, frames_per_second,
 //   frames_per_second_per_subscriber {mean, min},
 //   object_updates, object_updates_per_second, bytes, bytes_per_second,
-//   pushes {sent, visible, visible_samples, send_lag_max_ms},
+//   pushes {sent, visible, visible_samples, send_lag_max_ms, sent_in_window,
+//           set_targets_completed_in_window},
 //   gap_ms, push_to_visible_ms, staleness_ms
 //       each {count, min, mean, p50, p90, p99, p999, max},
 //   missed_ticks (null when not scraped),
 //   server {ticks, missed_ticks, tick_lateness_ms {count, mean, p50, p99}}
 //       or null, server_error (string, "" when fine),
+//   setup_retries (set-up calls over the server's rate limits, made again),
 //   cpu {server_s, client_s, server_ns_per_object_update} (null when not
 //       known),
 //   server_memory {rss_before_bytes, rss_bytes, peak_rss_bytes} (each null
