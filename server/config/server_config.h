@@ -105,7 +105,7 @@ struct ServerConfig {
   std::uint32_t limit_rpc_burst = 2000;
   double limit_targets_per_s = 200'000;
   std::uint32_t limit_target_burst = 200'000;
-  std::uint32_t limit_streams = 1000;
+  std::uint32_t limit_streams = 100;
   std::uint32_t limit_rooms = 100;
   // A stream held back by its target limit this long without a break ends
   // with RESOURCE_EXHAUSTED.

@@ -117,6 +117,11 @@ absl::StatusOr<std::shared_ptr<const auth::Principal>> CallGate::verify_bearer(
 
 absl::StatusOr<std::shared_ptr<const auth::Principal>> CallGate::authenticate(
     const ::grpc::ServerContextBase& context, std::string_view method, std::string_view peer) {
+  // With no authentication configured every caller is the anonymous
+  // backend (on loopback, config validation sees to that): a token is not
+  // read, so that a client set up for a secured server (ROTSYNC_TOKEN in
+  // its environment) still works against a local one.
+  if (!required_) return anonymous_;
   const auto& metadata = context.client_metadata();
   const auto [first, last] = metadata.equal_range("authorization");
   if (first != last) {
@@ -147,7 +152,6 @@ absl::StatusOr<std::shared_ptr<const auth::Principal>> CallGate::authenticate(
                       "' is not a backend's (--auth-backend-principals), and the call "
                       "carries no token"));
   }
-  if (!required_) return anonymous_;
   return refuse("missing", "an unauthenticated caller", peer, method,
                 absl::UnauthenticatedError(
                     deps_.config.tls_client_auth == config::TlsClientAuth::kNone

@@ -6,9 +6,10 @@
 //      by the Authenticator (auth/authenticator.h): the token's principal;
 //   2. else a client certificate that TLS verified, whose SAN entry or CN
 //      is listed in --auth-backend-principals: a backend;
-//   3. else, only when no authentication is configured (no --auth-keys and
+//   3. when no authentication is configured (no --auth-keys and
 //      --tls-client-auth none, which config validation allows on loopback
-//      listeners alone, or with --insecure): the anonymous backend.
+//      listeners alone, or with --insecure): every caller is the anonymous
+//      backend, and a token it sends is not read.
 //   Otherwise UNAUTHENTICATED (no credential, a bad token: its reason) or
 //   PERMISSION_DENIED (a certificate that is not a backend's).
 // Then one RPC is charged to the caller's rate (RESOURCE_EXHAUSTED beyond

@@ -40,7 +40,7 @@ struct LimitConfig {
   double rpc_burst = 2000;
   double targets_per_s = 200000;
   double target_burst = 200000;
-  std::uint32_t max_streams = 1000;  // open streams at once
+  std::uint32_t max_streams = 100;   // open streams at once
   std::uint32_t max_rooms = 100;     // rooms created and not yet deleted
 };
 

@@ -647,8 +647,11 @@ class CredentialUsageTest(CliCase):
                 self.usage_error("list-rooms", *s, *args, field=field, env=env)
 
     def test_no_token_in_clear_beyond_loopback(self):
-        # 0.0.0.0 reaches this machine but is not loopback by the rule.
-        server = Rotsyncd()
+        # 0.0.0.0 reaches this machine but is not loopback by the rule. The
+        # server requires tokens, so that a token that arrives is read (and
+        # this one, not a token at all, refused).
+        self.keygen("EdDSA", "e1")
+        server = Rotsyncd("--auth-keys", self.path("keys.jwks"))
         self.addCleanup(server.stop)
         far = "0.0.0.0:" + server.port
         for env, args in (({}, ["--token", "a.b.c"]), ({"ROTSYNC_TOKEN": "a.b.c"}, [])):
@@ -657,14 +660,16 @@ class CredentialUsageTest(CliCase):
                                        field="--token", env=env)
                 self.assertIn("--allow-plaintext-token", err)
                 self.assertNotIn("a.b.c", err)
-        # Allowed on purpose, it is sent; this server has no --auth-keys, so
-        # it refuses any token, which shows that one arrived.
+        # Allowed on purpose, it is sent: the server's refusal is about the
+        # token it read, not a missing one.
         err = self.server_error("list-rooms", "--server", far, "--token", "a.b.c",
                                 "--allow-plaintext-token", cmd="list-rooms",
                                 code="UNAUTHENTICATED")
-        self.assertIn("accepts no tokens", err)
-        # Without a token nothing is refused.
-        self.ok("list-rooms", "--server", far)
+        self.assertNotIn("no credentials", err)
+        # Without a token nothing is sent, and the server says so.
+        err = self.server_error("list-rooms", "--server", far, cmd="list-rooms",
+                                code="UNAUTHENTICATED")
+        self.assertIn("no credentials", err)
         # Loopback forms are fine.
         for address in (server.address, "localhost:" + server.port):
             self.server_error("list-rooms", "--server", address, "--token", "a.b.c",

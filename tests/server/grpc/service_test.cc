@@ -181,6 +181,18 @@ TEST_F(ServiceTest, EveryUnaryMethodExplainsAnUnparsableBody) {
   }
 }
 
+// With no authentication configured every caller is the anonymous backend:
+// a token it happens to send (ROTSYNC_TOKEN left set) is not read.
+TEST_F(ServiceTest, WithoutAuthenticationATokenIsNotRead) {
+  ::grpc::ClientContext ctx;
+  ctx.AddMetadata("authorization", "Bearer not.a.token");
+  v1::CreateRoomRequest req;
+  req.set_room_id("r");
+  v1::CreateRoomResponse resp;
+  const ::grpc::Status s = stub_->CreateRoom(&ctx, req, &resp);
+  EXPECT_TRUE(s.ok()) << s.error_message();
+}
+
 TEST_F(ServiceTest, SetTargetTakesTheBatchPathAndAnswersTheResolvedTarget) {
   ASSERT_TRUE(create_room("r").ok());
   ASSERT_TRUE(create_object("r", "a").ok());
