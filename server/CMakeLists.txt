@@ -1,3 +1,4 @@
+add_subdirectory(text)     # strict UTF-8 and control characters
 add_subdirectory(config)   # settings, defaults, validation
 add_subdirectory(auth)     # tokens: JWS verification, keys, the access policy
 add_subdirectory(core)     # rooms, objects, ticks: no gRPC, no clock reads

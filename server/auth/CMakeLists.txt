@@ -28,5 +28,6 @@ target_compile_features(rotsync_auth PUBLIC cxx_std_20)
 # internal ones (crypto.h forward-declares, strict_json.h and jwk.h use it).
 target_link_libraries(rotsync_auth
   PUBLIC absl::status absl::statusor absl::flat_hash_map
-  PRIVATE OpenSSL::Crypto nlohmann_json::nlohmann_json absl::flat_hash_set absl::strings)
+  PRIVATE rotsync::text OpenSSL::Crypto nlohmann_json::nlohmann_json absl::flat_hash_set
+          absl::strings)
 rotsync_warnings(rotsync_auth)

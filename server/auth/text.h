@@ -3,7 +3,8 @@
 //
 // The id rule is the one of server/codec/ids.h (1 to 128 bytes of strict
 // UTF-8 without control characters), restated here because this library
-// sits below the codec and must not depend on it.
+// sits below the codec and must not depend on it; both read text with
+// server/text/utf8.h.
 //
 // Thread-safety: pure functions.
 #pragma once

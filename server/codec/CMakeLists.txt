@@ -15,5 +15,6 @@ target_include_directories(rotsync_codec PUBLIC
 target_compile_features(rotsync_codec PUBLIC cxx_std_20)
 target_link_libraries(rotsync_codec PUBLIC
   rotsync::core rotsync::proto rotsync::config
-  absl::status absl::statusor absl::strings)
+  absl::status absl::statusor absl::strings
+  PRIVATE rotsync::text)
 rotsync_warnings(rotsync_codec)

@@ -6,6 +6,8 @@
 
 #include <absl/strings/escaping.h>
 
+#include "server/text/utf8.h"
+
 namespace rotsync::codec {
 namespace {
 
@@ -17,56 +19,19 @@ struct Utf8Scan {
   char32_t control = 0;
 };
 
-bool is_control(char32_t c) {
-  return c < 0x20 || c == 0x7F || (c >= 0x80 && c <= 0x9F);
-}
-
-// Strict UTF-8 (RFC 3629): no overlong forms, no surrogates, nothing above
-// U+10FFFF; the same set protobuf and every other language accept.
+// Strict UTF-8 (server/text/utf8.h) and the first control character.
 Utf8Scan scan(std::string_view s) {
   Utf8Scan r;
   std::size_t i = 0;
-  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
   while (i < s.size()) {
-    const unsigned b0 = byte(i);
-    std::size_t len;
-    char32_t cp;
-    unsigned lo = 0x80, hi = 0xBF;  // allowed range of the second byte
-    if (b0 < 0x80) {
-      len = 1;
-      cp = b0;
-    } else if (b0 >= 0xC2 && b0 <= 0xDF) {
-      len = 2;
-      cp = b0 & 0x1F;
-    } else if (b0 >= 0xE0 && b0 <= 0xEF) {
-      len = 3;
-      cp = b0 & 0x0F;
-      if (b0 == 0xE0) lo = 0xA0;  // overlong
-      if (b0 == 0xED) hi = 0x9F;  // surrogates
-    } else if (b0 >= 0xF0 && b0 <= 0xF4) {
-      len = 4;
-      cp = b0 & 0x07;
-      if (b0 == 0xF0) lo = 0x90;  // overlong
-      if (b0 == 0xF4) hi = 0x8F;  // above U+10FFFF
-    } else {
-      r.bad_byte = i;
+    char32_t cp = 0;
+    std::size_t bad = 0;
+    const std::size_t len = text::decode_utf8(s, i, cp, &bad);
+    if (len == 0) {
+      r.bad_byte = bad;
       return r;
     }
-    for (std::size_t k = 1; k < len; ++k) {
-      if (i + k >= s.size()) {
-        r.bad_byte = i + k;
-        return r;
-      }
-      const unsigned b = byte(i + k);
-      const unsigned min = k == 1 ? lo : 0x80u;
-      const unsigned max = k == 1 ? hi : 0xBFu;
-      if (b < min || b > max) {
-        r.bad_byte = i + k;
-        return r;
-      }
-      cp = (cp << 6) | (b & 0x3F);
-    }
-    if (r.control_at == kOk && is_control(cp)) {
+    if (r.control_at == kOk && text::is_control(cp)) {
       r.control_at = i;
       r.control = cp;
     }
