@@ -16,6 +16,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "rotsync/v1/rotsync.grpc.pb.h"
+#include "tests/server/grpc/await_subscribers.h"
 #include "server/config/server_config.h"
 #include "server/core/clock.h"
 #include "server/grpc/service.h"
@@ -50,16 +51,8 @@ class ServiceTest : public ::testing::Test {
     server_->Shutdown(std::chrono::system_clock::now());
   }
 
-  // Waits (bounded) until room `id` has `n` subscribers registered: a
-  // stream call returns to the client before the server has taken it.
   void await_subscribers(const std::string& id, std::size_t n) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    for (;;) {
-      auto hub = registry_.get(id);
-      if (hub.ok() && (*hub)->publisher->subscriber_count() == n) return;
-      ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "no subscriber on " << id;
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
+    grpc_service::await_subscribers(registry_, id, n);
   }
 
   // Advances the simulated clock by one 60 Hz period and runs what is due.

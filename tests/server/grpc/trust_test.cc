@@ -15,6 +15,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "rotsync/v1/rotsync.grpc.pb.h"
+#include "tests/server/grpc/await_subscribers.h"
 #include "server/auth/authenticator.h"
 #include "server/auth/key_set.h"
 #include "server/auth/signer.h"
@@ -294,6 +295,7 @@ TEST_F(LimitedTrustTest, StreamsBeyondThePrincipalsLimitAreRefused) {
   // The first stream is admitted when the server takes it; the second
   // then finds the principal's one slot in use.
   v1::SubscribeResponse frame;
+  await_subscribers(registry_, "r", 1);
   tick();
   ASSERT_TRUE(first->Read(&frame));
   auto second_ctx = as(backend_);
