@@ -20,15 +20,14 @@ naming the field (local errors, exit 2) or "rotsync CMD: CODE: message"
 import datetime
 import json
 import math
-import os
 import re
-import select
 import signal
 import subprocess
 import sys
-import tempfile
 import time
 import unittest
+
+from rotsyncd_child import Rotsyncd, read_line
 
 if len(sys.argv) < 3:
     sys.exit("usage: cli_rpc_test.py PATH_TO_ROTSYNC PATH_TO_ROTSYNCD "
@@ -41,7 +40,6 @@ Y90 = (0.0, S, 0.0, S)
 IDENTITY = (0.0, 0.0, 0.0, 1.0)
 # The server computes in single precision.
 TOL = 1e-6
-READY_TIMEOUT = 10.0
 
 ROOM_KEYS = {"room_id", "tick_hz", "object_count", "moving_count",
              "last_tick", "missed_ticks", "create_time"}
@@ -51,65 +49,6 @@ OBJECT_KEYS = {"object_id", "orientation", "target", "at_target",
 FRAME_KEYS = {"room_id", "tick", "server_time", "kind", "objects", "removed"}
 RFC3339 = re.compile(r"^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d(\.\d+)?Z$")
 NON_FINITE = re.compile(r"\b(nan|inf|infinity)\b", re.IGNORECASE)
-
-
-class Rotsyncd:
-    """A rotsyncd child process, ready to serve."""
-
-    def __init__(self, *extra_args):
-        self.stderr = tempfile.TemporaryFile()
-        self.proc = subprocess.Popen(
-            [ROTSYNCD, "--listen", "127.0.0.1:0", "--metrics-listen",
-             "127.0.0.1:0", *extra_args],
-            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-            stderr=self.stderr)
-        line = read_line(self.proc.stdout, READY_TIMEOUT)
-        if not line:
-            self.proc.kill()
-            self.proc.wait()
-            raise RuntimeError(
-                f"rotsyncd printed no ready line within {READY_TIMEOUT} s "
-                f"(exit status {self.proc.returncode}); stderr:\n"
-                + self.stderr_text())
-        ready = json.loads(line)
-        assert ready["event"] == "ready", line
-        self.address = ready["listen"]
-        self.metrics_address = ready["metrics_listen"]
-        assert ready.get("pid", self.proc.pid) == self.proc.pid, line
-
-    def stderr_text(self):
-        self.stderr.seek(0)
-        return self.stderr.read().decode(errors="replace")
-
-    def terminate(self, timeout=10):
-        self.proc.send_signal(signal.SIGTERM)
-        try:
-            return self.proc.wait(timeout)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.proc.wait()
-            raise
-        finally:
-            self.proc.stdout.close()
-
-
-def read_line(stream, timeout):
-    """One line from a pipe within `timeout` seconds: '' on EOF or timeout."""
-    deadline = time.monotonic() + timeout
-    data = b""
-    fd = stream.fileno()
-    while not data.endswith(b"\n"):
-        left = deadline - time.monotonic()
-        if left <= 0:
-            return ""
-        ready, _, _ = select.select([fd], [], [], left)
-        if not ready:
-            return ""
-        chunk = os.read(fd, 1)  # byte by byte: what follows stays unread
-        if not chunk:
-            return ""
-        data += chunk
-    return data.decode()
 
 
 def quat_distance(a, b):
@@ -131,7 +70,7 @@ class CliRpcTest(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        cls.server = Rotsyncd()
+        cls.server = Rotsyncd(ROTSYNCD)
 
     @classmethod
     def tearDownClass(cls):
@@ -635,7 +574,7 @@ class CliRpcTest(unittest.TestCase):
 
     def test_unreachable_server_is_exit_3(self):
         # A port nobody listens on: a server's, after it stopped.
-        other = Rotsyncd()
+        other = Rotsyncd(ROTSYNCD)
         address = other.address
         self.assertEqual(other.terminate(), 0)
         other.stderr.close()

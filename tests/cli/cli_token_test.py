@@ -19,8 +19,6 @@ import datetime
 import json
 import os
 import re
-import select
-import signal
 import stat
 import subprocess
 import sys
@@ -28,74 +26,14 @@ import tempfile
 import time
 import unittest
 
+from rotsyncd_child import Rotsyncd
+
 if len(sys.argv) < 3:
     sys.exit("usage: cli_token_test.py PATH_TO_ROTSYNC PATH_TO_ROTSYNCD "
              "[unittest options]")
 ROTSYNC = sys.argv.pop(1)
 ROTSYNCD = sys.argv.pop(1)
-READY_TIMEOUT = 10.0
 RFC3339 = re.compile(r"^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ$")
-
-
-def read_line(stream, timeout):
-    """One line from a pipe within `timeout` seconds: '' on EOF or timeout."""
-    deadline = time.monotonic() + timeout
-    data = b""
-    fd = stream.fileno()
-    while not data.endswith(b"\n"):
-        left = deadline - time.monotonic()
-        if left <= 0:
-            return ""
-        ready, _, _ = select.select([fd], [], [], left)
-        if not ready:
-            return ""
-        chunk = os.read(fd, 1)
-        if not chunk:
-            return ""
-        data += chunk
-    return data.decode()
-
-
-class Rotsyncd:
-    """A rotsyncd child process, ready to serve."""
-
-    def __init__(self, *extra_args):
-        self.stderr = tempfile.TemporaryFile()
-        self.proc = subprocess.Popen(
-            [ROTSYNCD, "--listen", "127.0.0.1:0", "--metrics-listen",
-             "127.0.0.1:0", *extra_args],
-            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-            stderr=self.stderr)
-        line = read_line(self.proc.stdout, READY_TIMEOUT)
-        if not line:
-            self.proc.kill()
-            self.proc.wait()
-            raise RuntimeError("rotsyncd printed no ready line; stderr:\n"
-                               + self.stderr_text())
-        ready = json.loads(line)
-        assert ready["event"] == "ready", line
-        self.address = ready["listen"]
-        self.port = self.address.rsplit(":", 1)[1]
-        self.tls = ready.get("tls")
-
-    def stderr_text(self):
-        self.stderr.seek(0)
-        return self.stderr.read().decode(errors="replace")
-
-    def stop(self):
-        self.proc.send_signal(signal.SIGTERM)
-        try:
-            rc = self.proc.wait(10)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.proc.wait()
-            raise
-        finally:
-            self.proc.stdout.close()
-        log = self.stderr_text()
-        self.stderr.close()
-        assert rc == 0, f"rotsyncd exit status {rc}:\n{log}"
-        return log
 
 
 def b64(data):
@@ -453,7 +391,7 @@ class WithServerTest(CliCase):
     """Keys and tokens from the CLI, accepted (or not) by a real rotsyncd."""
 
     def start(self, jwks, *args):
-        server = Rotsyncd("--auth-keys", jwks, *args)
+        server = Rotsyncd(ROTSYNCD, "--auth-keys", jwks, *args)
         self.addCleanup(server.stop)
         return server
 
@@ -576,7 +514,7 @@ class TlsTest(CliCase):
         cls.pki.cleanup()
 
     def start(self, cert, *args):
-        server = Rotsyncd("--tls-cert", cert[0], "--tls-key", cert[1], *args)
+        server = Rotsyncd(ROTSYNCD, "--tls-cert", cert[0], "--tls-key", cert[1], *args)
         self.addCleanup(server.stop)
         self.assertIs(server.tls, True)
         return server
@@ -651,7 +589,7 @@ class CredentialUsageTest(CliCase):
         # server requires tokens, so that a token that arrives is read (and
         # this one, not a token at all, refused).
         self.keygen("EdDSA", "e1")
-        server = Rotsyncd("--auth-keys", self.path("keys.jwks"))
+        server = Rotsyncd(ROTSYNCD, "--auth-keys", self.path("keys.jwks"))
         self.addCleanup(server.stop)
         far = "0.0.0.0:" + server.port
         for env, args in (({}, ["--token", "a.b.c"]), ({"ROTSYNC_TOKEN": "a.b.c"}, [])):

@@ -8,9 +8,7 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -24,6 +22,7 @@
 
 #include "rotsync/client/client.h"
 #include "tests/support/rotsyncd_process.h"
+#include "tests/support/stream_watchdog.h"
 #include "tests/support/test_credentials.h"
 
 namespace rotsync::client {
@@ -42,40 +41,10 @@ using rotsync::testing::TestCa;
 using rotsync::testing::TestKeys;
 using rotsync::testing::unix_now;
 using ::testing::HasSubstr;
+using rotsync::testing::StreamWatchdog;
 using ::testing::Not;
 using std::chrono::milliseconds;
 using std::chrono::seconds;
-
-// Cancels a stream after `timeout` unless the test is done with it first,
-// so that a stream that never ends fails the test instead of hanging it.
-class Watchdog {
- public:
-  template <typename Stream>
-  Watchdog(Stream& stream, milliseconds timeout)
-      : thread_([this, &stream, timeout] {
-          std::unique_lock lock(mutex_);
-          if (!cv_.wait_for(lock, timeout, [this] { return done_; })) {
-            fired_ = true;
-            stream.cancel();
-          }
-        }) {}
-  ~Watchdog() {
-    {
-      std::lock_guard lock(mutex_);
-      done_ = true;
-    }
-    cv_.notify_all();
-    thread_.join();
-  }
-  bool fired() const { return fired_.load(); }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  bool done_ = false;
-  std::atomic<bool> fired_{false};
-  std::thread thread_;
-};
 
 ConnectOptions with_token(std::string token) {
   ConnectOptions o;
@@ -173,7 +142,7 @@ TEST_F(TokenTest, FromChannelAttachesTheTokenToACallersChannel) {
   auto r = c->create_room(room_, 30);
   ASSERT_TRUE(r.ok()) << r.status();
   Subscription sub = c->subscribe(room_);
-  Watchdog dog(sub, seconds(10));
+  StreamWatchdog dog(sub, seconds(10));
   EXPECT_TRUE(sub.next().has_value()) << sub.status();
   sub.cancel();
   EXPECT_TRUE(c->delete_room(room_).ok());
@@ -489,7 +458,7 @@ TEST_F(RefreshTest, ASyncStreamWithoutRefreshEndsAtItsTokensExpiry) {
   auto c = Client::connect(server_->address(), with_token(alice(2)));
   ASSERT_TRUE(c.ok());
   SyncStream sync = c->sync("r");
-  Watchdog dog(sync, seconds(20));
+  StreamWatchdog dog(sync, seconds(20));
   std::optional<Frame> last;
   while (std::optional<Frame> f = sync.next()) last = std::move(f);
   ASSERT_FALSE(dog.fired()) << "the stream outlived its token by far";
@@ -504,7 +473,7 @@ TEST_F(RefreshTest, RefreshTokenKeepsTheStreamPastTheFirstTokensExpiry) {
   auto c = Client::connect(server_->address(), with_token(alice(2)));
   ASSERT_TRUE(c.ok());
   SyncStream sync = c->sync("r");
-  Watchdog dog(sync, seconds(20));
+  StreamWatchdog dog(sync, seconds(20));
   std::optional<Frame> f = sync.next();
   ASSERT_TRUE(f.has_value()) << sync.status();
   ASSERT_TRUE(sync.refresh_token(alice(60)));
@@ -532,7 +501,7 @@ TEST_F(RefreshTest, ATokenForAnotherPrincipalEndsTheStream) {
   auto c = Client::connect(server_->address(), with_token(alice(60)));
   ASSERT_TRUE(c.ok());
   SyncStream sync = c->sync("r");
-  Watchdog dog(sync, seconds(20));
+  StreamWatchdog dog(sync, seconds(20));
   ASSERT_TRUE(sync.next().has_value()) << sync.status();
   sync.refresh_token(mint(player("mallory", {"r"}), 60));
   while (sync.next()) {

@@ -21,6 +21,7 @@
 #include "rotsync/client/client.h"
 #include "rotsync/math/quaternion.h"
 #include "tests/support/rotsyncd_process.h"
+#include "tests/support/stream_watchdog.h"
 
 namespace rotsync::client {
 namespace {
@@ -30,6 +31,7 @@ using math::Quat;
 using math::Vec3;
 using ::testing::AnyOf;
 using ::testing::HasSubstr;
+using rotsync::testing::StreamWatchdog;
 using testing_support = rotsync::testing::RotsyncdProcess;
 using std::chrono::milliseconds;
 using std::chrono::seconds;
@@ -47,37 +49,6 @@ constexpr double kFloatTol = 1e-6;
          << b.x << " " << b.y << " " << b.z << " " << b.w << "): " << angle
          << " rad apart";
 }
-
-// Cancels a stream if the test has not finished with it in time, so that a
-// server that never sends makes a test fail instead of hanging.
-class Watchdog {
- public:
-  template <typename Stream>
-  Watchdog(Stream& stream, milliseconds timeout)
-      : thread_([this, &stream, timeout] {
-          std::unique_lock lock(mutex_);
-          if (!cv_.wait_for(lock, timeout, [this] { return done_; })) {
-            fired_ = true;
-            stream.cancel();
-          }
-        }) {}
-  ~Watchdog() {
-    {
-      std::lock_guard lock(mutex_);
-      done_ = true;
-    }
-    cv_.notify_all();
-    thread_.join();
-  }
-  bool fired() const { return fired_.load(); }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  bool done_ = false;
-  std::atomic<bool> fired_{false};
-  std::thread thread_;
-};
 
 // Reads frames until pred(frame) holds; nullopt if the stream ends first.
 template <typename Stream, typename Pred>
@@ -668,7 +639,7 @@ TEST_F(ClientTest, SubscribeSnapshotThenDeltas) {
   make_object("a", 1);
   make_object("b", 1);
   Subscription sub = client_->subscribe(room_);
-  Watchdog dog(sub, seconds(10));
+  StreamWatchdog dog(sub, seconds(10));
   std::optional<Frame> first = sub.next();
   ASSERT_TRUE(first.has_value()) << sub.status();
   EXPECT_EQ(first->kind, FrameKind::kSnapshot);
@@ -713,7 +684,7 @@ TEST_F(ClientTest, SubscribeTurnsAtMostMaxSpeedPerTick) {
   make_room(hz);
   make_object("a", speed);
   Subscription sub = client_->subscribe(room_, only({"a"}));
-  Watchdog dog(sub, seconds(10));
+  StreamWatchdog dog(sub, seconds(10));
   auto snap = sub.next();
   ASSERT_TRUE(snap.has_value()) << sub.status();
   const Quat target = math::quat_xyzw(0, kS, 0, kS);  // 90 degrees: 0.5 s
@@ -751,7 +722,7 @@ TEST_F(ClientTest, SubscribeFiltersAndEuler) {
                   .ok());
   Subscription sub =
       client_->subscribe(room_, only({"a"}, "YXZ"));
-  Watchdog dog(sub, seconds(10));
+  StreamWatchdog dog(sub, seconds(10));
   auto f = next_where(sub, [](const Frame& fr) {
     const ObjectState* a = find(fr, "a");
     return a && a->euler && std::abs(a->euler->angles_deg.x - 90) < 1e-3;
@@ -784,7 +755,7 @@ TEST_F(ClientTest, DeletingTheRoomEndsSubscriptionsWithNotFound) {
   make_room();
   make_object("a");
   Subscription sub = client_->subscribe(room_);
-  Watchdog dog(sub, seconds(10));
+  StreamWatchdog dog(sub, seconds(10));
   ASSERT_TRUE(sub.next().has_value()) << sub.status();
   ASSERT_TRUE(client_->delete_room(room_).ok());
   EXPECT_FALSE(next_where(sub, [](const Frame&) { return false; }).has_value());
@@ -866,7 +837,7 @@ TEST_F(ClientTest, SyncPushesAndReads) {
   make_object("a");
   make_object("b");
   SyncStream stream = client_->sync(room_, euler("xyz"));
-  Watchdog dog(stream, seconds(10));
+  StreamWatchdog dog(stream, seconds(10));
   auto first = stream.next();
   ASSERT_TRUE(first.has_value()) << stream.status();
   EXPECT_EQ(first->kind, FrameKind::kSnapshot);
@@ -907,7 +878,7 @@ TEST_F(ClientTest, SyncEndsOnABadTarget) {
   make_room();
   make_object("a");
   SyncStream stream = client_->sync(room_);
-  Watchdog dog(stream, seconds(10));
+  StreamWatchdog dog(stream, seconds(10));
   ASSERT_TRUE(stream.next().has_value()) << stream.status();
   stream.push({{"a", Target::axis_angle(Vec3(0, 0, 0), 1, AngleUnit::kRadians)}});
   EXPECT_FALSE(next_where(stream, [](const Frame&) { return false; }).has_value());
@@ -954,7 +925,7 @@ TEST(Shutdown, SigtermEndsStreamsWithUnavailableAndExitsCleanly) {
   ASSERT_TRUE(c.ok());
   ASSERT_TRUE(c->create_room("r", 30).ok());
   Subscription sub = c->subscribe("r");
-  Watchdog dog(sub, seconds(15));
+  StreamWatchdog dog(sub, seconds(15));
   ASSERT_TRUE(sub.next().has_value()) << sub.status();
   // A subscriber reads all the time (one that does not was seen to hold
   // the server's shutdown for its whole grace period).

@@ -17,32 +17,14 @@
 #include "server/auth/key_set.h"
 #include "server/auth/signer.h"
 #include "server/auth/verifier.h"
+#include "tests/support/status_expect.h"
 
 namespace rotsync::auth::testing {
 
 using nlohmann::json;
 
-inline std::string message(const absl::Status& s) {
-  const absl::string_view m = s.message();
-  return std::string(m.data(), m.size());
-}
-
-template <typename T>
-absl::Status status_of(const absl::StatusOr<T>& r) {
-  return r.status();
-}
-inline absl::Status status_of(const absl::Status& s) { return s; }
-
-// The exact status: code and whole message.
-#define EXPECT_STATUS(expr, want_code, want_text)                          \
-  do {                                                                    \
-    const absl::Status status_ = ::rotsync::auth::testing::status_of(expr); \
-    EXPECT_EQ(status_.code(), (want_code)) << status_;                    \
-    EXPECT_EQ(::rotsync::auth::testing::message(status_), (want_text));   \
-  } while (0)
-
-#define EXPECT_INVALID(expr, text) \
-  EXPECT_STATUS(expr, absl::StatusCode::kInvalidArgument, text)
+using ::rotsync::testing::message;
+using ::rotsync::testing::status_of;
 
 // RFC 8037 appendix A.1: the Ed25519 key of the JOSE examples.
 inline constexpr std::string_view kEdD = "nWGxne_9WmC6hEr0kuwsxERJxWl7MmkZcDusAxyuf2A";
