@@ -33,33 +33,60 @@ std::string read_all(const std::string& path) {
   return s.str();
 }
 
+// One run of build/bin/rotsync-load: its exit status (-1 when it did not
+// exit), what it printed (stdout and stderr), and its JSON report (null
+// when it wrote none).
+struct LoadRun {
+  int exit_status = -1;
+  std::string output;
+  nlohmann::json report;
+};
+
+// Runs `env rotsync-load --server ADDRESS ARGS --json FILE` through the
+// shell (so ARGS may quote and substitute), its files named after `name` in
+// `dir`.
+LoadRun run_load(const std::string& address, const std::string& args, const std::string& name,
+                 const std::string& env = "", const std::string& dir = ::testing::TempDir()) {
+  const std::string json_path = dir + "rotsync_load_smoke_" + name + ".json";
+  const std::string out_path = dir + "rotsync_load_smoke_" + name + ".out";
+  std::remove(json_path.c_str());
+  const std::string command = env + " " + ROTSYNC_LOAD_PATH + " --server " + address + " " +
+                              args + " --json " + json_path + " > " + out_path + " 2>&1";
+  const int status = std::system(command.c_str());
+  LoadRun run;
+  run.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  run.output = read_all(out_path);
+  const std::string json_text = read_all(json_path);
+  if (!json_text.empty()) run.report = nlohmann::json::parse(json_text);
+  return run;
+}
+
+// --metrics ADDRESS, for the runs that read the server's counters.
+std::string metrics_of(const RotsyncdProcess& server) {
+  return "--metrics " + server.metrics_address();
+}
+
 class LoadSmoke : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(LoadSmoke, ReportIsPlausibleAndConsistent) {
   auto server = RotsyncdProcess::start();
   ASSERT_TRUE(server.ok()) << server.status();
   const std::string mode = GetParam();
-  const std::string dir = ::testing::TempDir();
-  const std::string json_path = dir + "rotsync_load_smoke_" + mode + ".json";
-  const std::string csv_path = dir + "rotsync_load_smoke_" + mode + ".csv";
-  const std::string out_path = dir + "rotsync_load_smoke_" + mode + ".out";
+  const std::string csv_path = ::testing::TempDir() + "rotsync_load_smoke_" + mode + ".csv";
   constexpr double kDuration = 2.0;
   constexpr double kTickHz = 60.0;
   constexpr double kPushRate = 20.0;
-  const std::string command = std::string(ROTSYNC_LOAD_PATH) + " --server " +
-                              (*server)->address() + " --metrics " +
-                              (*server)->metrics_address() + " --server-pid " +
-                              std::to_string((*server)->pid()) +
-                              " --rooms 1 --objects 50 --turning 0.5 --subscribers 2"
-                              " --latency-subscribers 1 --connections 2 --push-rate 20 --push-mode " +
-                              mode + " --duration 2 --warmup 0.5 --tick-hz 60 --json " +
-                              json_path + " --csv " + csv_path + " > " + out_path + " 2>&1";
-  const int status = std::system(command.c_str());
-  const std::string output = read_all(out_path);
-  ASSERT_TRUE(WIFEXITED(status)) << output;
-  ASSERT_EQ(WEXITSTATUS(status), 0) << output;
+  const LoadRun run = run_load(
+      (*server)->address(),
+      metrics_of(**server) + " --server-pid " + std::to_string((*server)->pid()) +
+          " --rooms 1 --objects 50 --turning 0.5 --subscribers 2"
+          " --latency-subscribers 1 --connections 2 --push-rate 20 --push-mode " +
+          mode + " --duration 2 --warmup 0.5 --tick-hz 60 --csv " + csv_path,
+      mode);
+  const std::string& output = run.output;
+  ASSERT_EQ(run.exit_status, 0) << output;
 
-  const nlohmann::json j = nlohmann::json::parse(read_all(json_path));
+  const nlohmann::json& j = run.report;
   SCOPED_TRACE(j.dump(2));
   EXPECT_TRUE(j["errors"].empty());
   EXPECT_EQ(j["config"]["push_mode"], mode);
@@ -161,18 +188,12 @@ TEST(LoadSmokeThroughput, ASaturatedPushLoopCountsWhatItSentDuringTheWindow) {
   o.extra_args = {"--limit-rpcs-per-s", "1000000000", "--limit-rpc-burst", "1000000000"};
   auto server = RotsyncdProcess::start(o);
   ASSERT_TRUE(server.ok()) << server.status();
-  const std::string json_path = ::testing::TempDir() + "rotsync_load_smoke_saturated.json";
-  const std::string out_path = ::testing::TempDir() + "rotsync_load_smoke_saturated.out";
-  const std::string command = std::string(ROTSYNC_LOAD_PATH) + " --server " +
-                              (*server)->address() + " --metrics '' --objects 10"
-                              " --subscribers 1 --push-rate 10000000 --max-in-flight 20"
-                              " --duration 1 --warmup 0.5 --no-progress --json " +
-                              json_path + " > " + out_path + " 2>&1";
-  const int status = std::system(command.c_str());
-  const std::string output = read_all(out_path);
-  ASSERT_TRUE(WIFEXITED(status)) << output;
-  ASSERT_EQ(WEXITSTATUS(status), 0) << output;
-  const nlohmann::json j = nlohmann::json::parse(read_all(json_path));
+  const LoadRun run = run_load((*server)->address(),
+                               "--metrics '' --objects 10 --subscribers 1 --push-rate 10000000"
+                               " --max-in-flight 20 --duration 1 --warmup 0.5 --no-progress",
+                               "saturated");
+  ASSERT_EQ(run.exit_status, 0) << run.output;
+  const nlohmann::json& j = run.report;
   SCOPED_TRACE(j["pushes"].dump());
   const double in_window = j["pushes"]["sent_in_window"].get<double>();
   const double completed = j["pushes"]["set_targets_completed_in_window"].get<double>();
@@ -189,15 +210,10 @@ TEST(LoadSmokeSetup, ExistingRoomWithoutUseExistingFailsAndLeavesIt) {
   auto client = rotsync::client::Client::connect((*server)->address());
   ASSERT_TRUE(client.ok());
   ASSERT_TRUE(client->create_room("taken-0", 30).ok());
-  const std::string out_path = ::testing::TempDir() + "rotsync_load_smoke_taken.out";
-  const std::string command = std::string(ROTSYNC_LOAD_PATH) + " --server " +
-                              (*server)->address() +
-                              " --metrics '' --room-prefix taken- --duration 1 --warmup 0 > " +
-                              out_path + " 2>&1";
-  const int status = std::system(command.c_str());
-  const std::string output = read_all(out_path);
-  ASSERT_TRUE(WIFEXITED(status)) << output;
-  EXPECT_EQ(WEXITSTATUS(status), 2) << output;
+  const LoadRun run = run_load((*server)->address(),
+                               "--metrics '' --room-prefix taken- --duration 1 --warmup 0", "taken");
+  const std::string& output = run.output;
+  EXPECT_EQ(run.exit_status, 2) << output;
   EXPECT_NE(output.find("--use-existing"), std::string::npos) << output;
   auto room = client->get_room("taken-0");
   EXPECT_TRUE(room.ok()) << room.status();
@@ -206,23 +222,17 @@ TEST(LoadSmokeSetup, ExistingRoomWithoutUseExistingFailsAndLeavesIt) {
 TEST(LoadSmokeSweep, RaisesSubscribersUntilTheMaximum) {
   auto server = RotsyncdProcess::start();
   ASSERT_TRUE(server.ok()) << server.status();
-  const std::string json_path = ::testing::TempDir() + "rotsync_load_smoke_sweep.json";
-  const std::string out_path = ::testing::TempDir() + "rotsync_load_smoke_sweep.out";
   // A light room and a tolerant objective: every step should hold, so the
   // sweep ends at --sweep-max (1, 2, 4).
-  const std::string command = std::string(ROTSYNC_LOAD_PATH) + " --server " +
-                              (*server)->address() + " --metrics " +
-                              (*server)->metrics_address() +
-                              " --objects 10 --subscribers 1 --push-rate 10 --duration 0.6"
-                              " --warmup 0.2 --sweep subscribers --sweep-max 4"
-                              " --objective-min-fps 0.3 --objective-max-gap 20 --no-progress"
-                              " --json " +
-                              json_path + " > " + out_path + " 2>&1";
-  const int status = std::system(command.c_str());
-  const std::string output = read_all(out_path);
-  ASSERT_TRUE(WIFEXITED(status)) << output;
-  ASSERT_EQ(WEXITSTATUS(status), 0) << output;
-  const nlohmann::json j = nlohmann::json::parse(read_all(json_path))["sweep"];
+  const LoadRun run = run_load((*server)->address(),
+                               metrics_of(**server) +
+                                   " --objects 10 --subscribers 1 --push-rate 10 --duration 0.6"
+                                   " --warmup 0.2 --sweep subscribers --sweep-max 4"
+                                   " --objective-min-fps 0.3 --objective-max-gap 20 --no-progress",
+                               "sweep");
+  const std::string& output = run.output;
+  ASSERT_EQ(run.exit_status, 0) << output;
+  const nlohmann::json& j = run.report["sweep"];
   SCOPED_TRACE(j.dump(1));
   EXPECT_EQ(j["dimension"], "subscribers");
   ASSERT_EQ(j["steps"].size(), 3u);
@@ -239,22 +249,15 @@ TEST(LoadSmokeSweep, RaisesSubscribersUntilTheMaximum) {
 TEST(LoadSmokeSetup, StartTurningMovesEveryTurningObjectInEveryFrame) {
   auto server = RotsyncdProcess::start();
   ASSERT_TRUE(server.ok()) << server.status();
-  const std::string json_path = ::testing::TempDir() + "rotsync_load_smoke_turning.json";
-  const std::string out_path = ::testing::TempDir() + "rotsync_load_smoke_turning.out";
   // 0.01 rad/s: no object reaches its target during the run, and no pushes.
-  const std::string command = std::string(ROTSYNC_LOAD_PATH) + " --server " +
-                              (*server)->address() + " --metrics " +
-                              (*server)->metrics_address() +
-                              " --objects 20 --turning 0.5 --subscribers 3 --push-rate 0"
-                              " --latency-subscribers 1"
-                              " --speed 0.01 --start-turning --duration 1 --warmup 0.3"
-                              " --no-progress --json " +
-                              json_path + " > " + out_path + " 2>&1";
-  const int status = std::system(command.c_str());
-  const std::string output = read_all(out_path);
-  ASSERT_TRUE(WIFEXITED(status)) << output;
-  ASSERT_EQ(WEXITSTATUS(status), 0) << output;
-  const nlohmann::json j = nlohmann::json::parse(read_all(json_path));
+  const LoadRun run = run_load((*server)->address(),
+                               metrics_of(**server) +
+                                   " --objects 20 --turning 0.5 --subscribers 3 --push-rate 0"
+                                   " --latency-subscribers 1 --speed 0.01 --start-turning"
+                                   " --duration 1 --warmup 0.3 --no-progress",
+                               "turning");
+  ASSERT_EQ(run.exit_status, 0) << run.output;
+  const nlohmann::json& j = run.report;
   EXPECT_EQ(j["pushes"]["sent"].get<int>(), 0);
   const double frames = j["frames"].get<double>();
   ASSERT_GT(frames, 0);
@@ -275,19 +278,13 @@ TEST(LoadSmokeSetup, UseExistingRunsOnTheRoomAndKeepsIt) {
     spec.max_speed_rad_per_s = 2;
     ASSERT_TRUE(client->create_object("mine-0", spec).ok());
   }
-  const std::string json_path = ::testing::TempDir() + "rotsync_load_smoke_existing.json";
-  const std::string out_path = ::testing::TempDir() + "rotsync_load_smoke_existing.out";
-  const std::string command = std::string(ROTSYNC_LOAD_PATH) + " --server " +
-                              (*server)->address() + " --metrics " +
-                              (*server)->metrics_address() +
-                              " --use-existing --room-prefix mine- --subscribers 1 --push-rate 8"
-                              " --duration 1 --warmup 0.3 --json " +
-                              json_path + " > " + out_path + " 2>&1";
-  const int status = std::system(command.c_str());
-  const std::string output = read_all(out_path);
-  ASSERT_TRUE(WIFEXITED(status)) << output;
-  ASSERT_EQ(WEXITSTATUS(status), 0) << output;
-  const nlohmann::json j = nlohmann::json::parse(read_all(json_path));
+  const LoadRun run = run_load((*server)->address(),
+                               metrics_of(**server) +
+                                   " --use-existing --room-prefix mine- --subscribers 1"
+                                   " --push-rate 8 --duration 1 --warmup 0.3",
+                               "existing");
+  ASSERT_EQ(run.exit_status, 0) << run.output;
+  const nlohmann::json& j = run.report;
   EXPECT_EQ(j["objects"].get<int>(), 4);
   EXPECT_DOUBLE_EQ(j["tick_hz"].get<double>(), 30);
   EXPECT_GT(j["frames"].get<int>(), 15);
@@ -331,17 +328,10 @@ class LoadSmokeCredentials : public ::testing::TestWithParam<const char*> {
     server_ = *std::move(server);
   }
 
-  // Runs the harness with `env` before it on the shell line; its exit status.
-  int run(const std::string& env, const std::string& args, const std::string& name,
-          std::string& output) {
-    const std::string out_path = dir_->file(name + ".out");
-    const std::string command = env + " " + ROTSYNC_LOAD_PATH + " --server " +
-                                server_->address() + " --metrics " +
-                                server_->metrics_address() + " " + args + " > " + out_path +
-                                " 2>&1";
-    const int status = std::system(command.c_str());
-    output = read_all(out_path);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  // Runs the harness with `env` before it on the shell line.
+  LoadRun run(const std::string& env, const std::string& args, const std::string& name) {
+    return run_load(server_->address(), metrics_of(*server_) + " " + args, name, env,
+                    dir_->path() + "/");
   }
 
   std::optional<rotsync::testing::TempDir> dir_;
@@ -363,17 +353,16 @@ TEST_P(LoadSmokeCredentials, EveryCallCarriesTheTokenOverTlsAndTheReportSaysSo) 
   } else {
     token_flag = "--token \"$(cat " + token_path_ + ")\"";
   }
-  const std::string json_path = dir_->file(mode + ".json");
-  std::string output;
-  const int rc = run(env,
-                     token_flag + " --tls-ca " + ca_path_ +
-                         " --objects 20 --turning 0.5 --subscribers 2 --latency-subscribers 1"
-                         " --connections 2 --push-rate 20 --push-mode " +
-                         mode + " --duration 1 --warmup 0.3 --no-progress --json " + json_path,
-                     mode, output);
-  ASSERT_EQ(rc, 0) << output;
-  const std::string json_text = read_all(json_path);
-  const nlohmann::json j = nlohmann::json::parse(json_text);
+  const LoadRun r = run(env,
+                        token_flag + " --tls-ca " + ca_path_ +
+                            " --objects 20 --turning 0.5 --subscribers 2 --latency-subscribers 1"
+                            " --connections 2 --push-rate 20 --push-mode " +
+                            mode + " --duration 1 --warmup 0.3 --no-progress",
+                        mode);
+  const std::string& output = r.output;
+  ASSERT_EQ(r.exit_status, 0) << output;
+  const nlohmann::json& j = r.report;
+  const std::string json_text = j.dump();
   SCOPED_TRACE(j.dump(2));
   EXPECT_TRUE(j["errors"].empty());
   EXPECT_TRUE(j["config"]["tls"].get<bool>());
@@ -394,19 +383,16 @@ INSTANTIATE_TEST_SUITE_P(PushModes, LoadSmokeCredentials,
                          });
 
 TEST_F(LoadSmokeCredentials, WithoutATokenTheSetupIsRefused) {
-  std::string output;
-  const int rc = run("", "--tls-ca " + ca_path_ + " --objects 2 --duration 0.5 --warmup 0",
-                     "none", output);
-  EXPECT_EQ(rc, 2) << output;
-  EXPECT_NE(output.find("UNAUTHENTICATED"), std::string::npos) << output;
+  const LoadRun r = run("", "--tls-ca " + ca_path_ + " --objects 2 --duration 0.5 --warmup 0", "none");
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("UNAUTHENTICATED"), std::string::npos) << r.output;
 }
 
 TEST_F(LoadSmokeCredentials, WithoutTlsTheHandshakeFails) {
-  std::string output;
-  const int rc = run("", "--token-file " + token_path_ + " --objects 2 --duration 0.5 --warmup 0",
-                     "plain", output);
-  EXPECT_EQ(rc, 2) << output;
-  EXPECT_NE(output.find("UNAVAILABLE"), std::string::npos) << output;
+  const LoadRun r =
+      run("", "--token-file " + token_path_ + " --objects 2 --duration 0.5 --warmup 0", "plain");
+  EXPECT_EQ(r.exit_status, 2) << r.output;
+  EXPECT_NE(r.output.find("UNAVAILABLE"), std::string::npos) << r.output;
 }
 
 TEST(LoadSmokeLimits, SetupCallsOverTheCallRateAreMadeAgain) {
@@ -416,19 +402,14 @@ TEST(LoadSmokeLimits, SetupCallsOverTheCallRateAreMadeAgain) {
   o.extra_args = {"--limit-rpcs-per-s", "40", "--limit-rpc-burst", "10"};
   auto server = RotsyncdProcess::start(o);
   ASSERT_TRUE(server.ok()) << server.status();
-  const std::string json_path = ::testing::TempDir() + "rotsync_load_smoke_limits.json";
-  const std::string out_path = ::testing::TempDir() + "rotsync_load_smoke_limits.out";
-  const std::string command = std::string(ROTSYNC_LOAD_PATH) + " --server " +
-                              (*server)->address() + " --metrics " +
-                              (*server)->metrics_address() +
-                              " --objects 40 --subscribers 1 --push-rate 0 --duration 0.5"
-                              " --warmup 0 --json " +
-                              json_path + " > " + out_path + " 2>&1";
-  const int status = std::system(command.c_str());
-  const std::string output = read_all(out_path);
-  ASSERT_TRUE(WIFEXITED(status)) << output;
-  ASSERT_EQ(WEXITSTATUS(status), 0) << output;
-  const nlohmann::json j = nlohmann::json::parse(read_all(json_path));
+  const LoadRun run = run_load((*server)->address(),
+                               metrics_of(**server) +
+                                   " --objects 40 --subscribers 1 --push-rate 0 --duration 0.5"
+                                   " --warmup 0",
+                               "limits");
+  const std::string& output = run.output;
+  ASSERT_EQ(run.exit_status, 0) << output;
+  const nlohmann::json& j = run.report;
   EXPECT_TRUE(j["errors"].empty()) << j["errors"];
   EXPECT_EQ(j["objects"].get<int>(), 40);
   EXPECT_GT(j["setup_retries"].get<int>(), 0);
