@@ -24,6 +24,9 @@ option(ROTSYNC_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(ROTSYNC_WERROR "Treat warnings as errors" OFF)
 
 include(cmake/RotsyncWarnings.cmake)
+# ROTSYNC_SANITIZE=address|thread|fuzzer: the sanitizer builds (before any
+# target, so that the whole tree is instrumented).
+include(cmake/RotsyncSanitizers.cmake)
 
 find_package(glm CONFIG REQUIRED)
 find_package(absl CONFIG REQUIRED)
