@@ -39,13 +39,16 @@ class Walker {
         fail(path, "a field tag is cut off at byte " + std::to_string(tag_at));
         return;
       }
-      // Protobuf reads a tag as a 32-bit varint of at most five bytes.
-      if (pos - tag_at > 5 || *tag > 0xFFFFFFFFu) {
-        fail(path, "the field tag at byte " + std::to_string(tag_at) + " is longer than 32 bits");
+      // Protobuf reads a tag as a varint of at most five bytes and keeps
+      // its low 32 bits: the high bits of a fifth byte are dropped, not
+      // refused.
+      if (pos - tag_at > 5) {
+        fail(path, "the field tag at byte " + std::to_string(tag_at) + " is longer than five bytes");
         return;
       }
-      const std::uint64_t number = *tag >> 3;
-      const int wire = static_cast<int>(*tag & 7);
+      const std::uint64_t tag32 = *tag & 0xFFFFFFFFu;
+      const std::uint64_t number = tag32 >> 3;
+      const int wire = static_cast<int>(tag32 & 7);
       if (number == 0 || number > 0x1FFFFFFF) {
         fail(path, "byte " + std::to_string(tag_at) + " starts a field with number " +
                        std::to_string(number) + " (field numbers are 1 to 536870911)");
@@ -160,8 +163,14 @@ class Walker {
       const std::size_t tag_at = pos;
       const std::optional<std::uint64_t> tag = varint(pos, end);
       if (!tag) break;
+      // As in message(): at most five bytes, the low 32 bits kept.
+      if (pos - tag_at > 5) {
+        fail(path, "group " + std::to_string(n) + " is malformed at byte " +
+                       std::to_string(tag_at));
+        return false;
+      }
       const int wire = static_cast<int>(*tag & 7);
-      const std::uint64_t number = *tag >> 3;
+      const std::uint64_t number = (*tag & 0xFFFFFFFFu) >> 3;
       if (number == 0) {
         fail(path, "byte " + std::to_string(tag_at) + " starts a field with number 0");
         return false;
@@ -178,13 +187,16 @@ class Walker {
         case 1: ok = end - pos >= 8; pos += ok ? 8 : 0; break;
         case 5: ok = end - pos >= 4; pos += ok ? 4 : 0; break;
         case 2: {
+          const std::size_t length_at = pos;
           const std::optional<std::uint64_t> length = varint(pos, end);
-          ok = length && *length <= end - pos;
+          // As in message(): at most five bytes, below 2^31.
+          ok = length && pos - length_at <= 5 && *length <= 0x7FFFFFFFu &&
+               *length <= end - pos;
           if (ok) pos += static_cast<std::size_t>(*length);
           break;
         }
         case 3:
-          if (!group(static_cast<int>(number & 0x1FFFFFFF), pos, end, path, depth + 1)) {
+          if (!group(static_cast<int>(number), pos, end, path, depth + 1)) {
             return false;
           }
           break;

@@ -76,7 +76,7 @@ TEST_F(RequestParseTest, MalformedWireFormat) {
       {bytes({0x08}), "field 1 (room_id): its varint is cut off at byte 1"},
       {bytes({0x80}), "a field tag is cut off at byte 0"},
       {bytes({0x0F}), "byte 0 has wire type 7, which does not exist"},
-      {bytes({0x88, 0x80, 0x80, 0x80, 0x80, 0x00}), "is longer than 32 bits"},
+      {bytes({0x88, 0x80, 0x80, 0x80, 0x80, 0x00}), "is longer than five bytes"},
       {bytes({0x0A, 0x80, 0x80, 0x80, 0x80, 0x08}), "is not a 31-bit number"},
       {bytes({0x02, 0x00}), "starts a field with number 0"},
       {bytes({0x0C}), "byte 0 ends group 1, which was never started"},
@@ -91,6 +91,30 @@ TEST_F(RequestParseTest, MalformedWireFormat) {
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << c.says;
     EXPECT_THAT(std::string(s.message()), HasSubstr(c.says));
   }
+}
+
+// Found by the request fuzz target (tests/fuzz): protobuf reads a tag of
+// five bytes whatever the high bits of its last byte (it keeps the low 32
+// bits), and refuses a length of more than five bytes inside a group as
+// anywhere else. The explanation must agree with it both ways.
+TEST_F(RequestParseTest, TagsAndLengthsAreReadAsProtobufReadsThem) {
+  const std::string no_fault = "protobuf refused it, and no malformed field was found";
+  // Tag 0x70000008 read as 0x08: field 1 (room_id) as a varint, unknown.
+  const std::string wide_tag = bytes({0x88, 0x80, 0x80, 0x80, 0x70, 0x00});
+  for (const std::string& wire : {wide_tag, "\x7b" + wide_tag + "\x7c"}) {
+    v1::CreateRoomRequest out;
+    EXPECT_TRUE(parse_request(wire, &out).ok()) << ::testing::PrintToString(wire);
+    EXPECT_EQ(explain_parse_failure(*out.GetDescriptor(), wire), no_fault);
+  }
+  // Then a real fault: it is the one explained.
+  v1::CreateRoomRequest out;
+  const absl::Status s = parse_request(wide_tag + bytes({0x0A, 0x01, 0xFF}), &out);
+  EXPECT_THAT(std::string(s.message()), HasSubstr("room_id: must be valid UTF-8"));
+  // A six-byte length (of 0) in a group of field 15.
+  const std::string long_length = bytes({0x7B, 0x0A, 0x80, 0x80, 0x80, 0x80, 0x80, 0x00, 0x7C});
+  EXPECT_FALSE(out.ParseFromString(long_length));
+  EXPECT_THAT(std::string(parse_request(long_length, &out).message()),
+              HasSubstr("group 15 is malformed at byte 1"));
 }
 
 TEST_F(RequestParseTest, WrongWireTypeForAKnownFieldIsNotAnError) {
