@@ -18,10 +18,15 @@ extern "C" {
 // detect_leaks: LeakSanitizer at exit (suppressions below).
 // strict_init_order, check_initialization_order: static initialisers that
 // read another file's globals before they are made.
-// detect_stack_use_after_return: pointers to a returned frame's locals.
+// detect_stack_use_after_return: pointers to a returned frame's locals
+// (in the test build; the fuzzers go without, a third faster).
 ROTSYNC_SANITIZER_HOOK const char* __asan_default_options() {
   return "halt_on_error=1:abort_on_error=1:detect_leaks=1:check_initialization_order=1:"
-         "strict_init_order=1:detect_stack_use_after_return=1:print_summary=1";
+         "strict_init_order=1:print_summary=1"
+#if defined(ROTSYNC_SANITIZE_address)
+         ":detect_stack_use_after_return=1"
+#endif
+      ;
 }
 
 ROTSYNC_SANITIZER_HOOK const char* __ubsan_default_options() {
