@@ -27,13 +27,17 @@ inline bool read_varint(const std::uint8_t*& p, const std::uint8_t* end, std::ui
   return false;
 }
 
-// A field's tag; false at a malformed tag (field number 0 included).
+// A field's tag; false at a malformed tag (field number 0 included). As
+// protobuf reads it: at most five bytes, of which the low 32 bits count
+// (the high bits of a fifth byte are dropped, not refused).
 inline bool read_tag(const std::uint8_t*& p, const std::uint8_t* end, std::uint32_t& field,
                      std::uint32_t& type) {
+  const std::uint8_t* const start = p;
   std::uint64_t tag = 0;
-  if (!read_varint(p, end, tag) || tag > 0xffffffffu) return false;
-  field = static_cast<std::uint32_t>(tag >> 3);
-  type = static_cast<std::uint32_t>(tag & 7);
+  if (!read_varint(p, end, tag) || p - start > 5) return false;
+  const auto low = static_cast<std::uint32_t>(tag);
+  field = low >> 3;
+  type = low & 7;
   return field != 0;
 }
 
@@ -138,11 +142,13 @@ class PieceCursor {
     }
     return false;
   }
-  bool tag(std::uint32_t& field, std::uint32_t& type) {
+  bool tag(std::uint32_t& field, std::uint32_t& type) {  // as read_tag
+    const std::uint64_t start = pos_;
     std::uint64_t t = 0;
-    if (!varint(t) || t > 0xffffffffu) return false;
-    field = static_cast<std::uint32_t>(t >> 3);
-    type = static_cast<std::uint32_t>(t & 7);
+    if (!varint(t) || pos_ - start > 5) return false;
+    const auto low = static_cast<std::uint32_t>(t);
+    field = low >> 3;
+    type = low & 7;
     return field != 0;
   }
   // A length-delimited field's length, checked against the limit.

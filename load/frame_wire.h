@@ -7,7 +7,9 @@
 //
 // Robustness: every read is bounds-checked; a malformed input (truncated
 // varint or field, a length past its message, wire types 3, 4, 6, 7, a
-// varint over 10 bytes) makes parse() return false. A known field with an
+// varint over 10 bytes, a tag over five) makes parse() return false. Tags
+// are read as protobuf reads them (the low 32 bits of up to five bytes).
+// A known field with an
 // unexpected wire type is skipped as unknown, as protobuf does. Repeated
 // occurrences of a singular field merge as in protobuf (last scalar wins,
 // sub-messages merge). Internal to load/.

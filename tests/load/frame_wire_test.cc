@@ -220,6 +220,38 @@ TEST(FrameWire, PiecesCountAsTheJoinedBytes) {
   EXPECT_GT(rejected, 300);  // the malformed cases were exercised
 }
 
+// Found by the frame fuzz target (tests/fuzz): protobuf reads a tag of
+// five bytes whatever the high bits of its last byte (it keeps the low 32
+// bits); the reader did not, and refused frames protobuf reads. Six bytes
+// are too many for both.
+TEST(FrameWire, TagsAreReadAsProtobufReadsThem) {
+  // Frame{tick: 7, objects: [{object_id: "a", orientation: {y: 1, unknown
+  // field 1 varint under the tag 0x70000008}}]}, the wide tag also at each
+  // level above.
+  const std::string wide = std::string("\x88\x80\x80\x80\x70\x00", 6);
+  const std::string quat = std::string("\x15\x00\x00\x80\x3f", 5) + wide;
+  const std::string object = std::string("\x0a\x01" "a", 3) + wide + "\x12" +
+                             static_cast<char>(quat.size()) + quat;
+  const std::string frame = std::string("\x10\x07", 2) + wide + "\x2a" +
+                            static_cast<char>(object.size()) + object;
+  const std::string bytes = wide + "\x0a" + static_cast<char>(frame.size()) + frame;
+  v1::SubscribeResponse r;
+  ASSERT_TRUE(r.ParseFromString(bytes));
+  FrameReader reader;
+  ASSERT_TRUE(decode(bytes, reader));
+  expect_same(r, reader);
+  EXPECT_EQ(reader.tick(), 7u);
+  const FrameReader::Piece whole{reinterpret_cast<const std::uint8_t*>(bytes.data()),
+                                 bytes.size()};
+  FrameReader pieced;
+  ASSERT_TRUE(pieced.count_pieces(&whole, 1));
+  EXPECT_EQ(pieced.object_count(), 1u);
+
+  const std::string six = std::string("\x88\x80\x80\x80\x80\x00\x00", 7);
+  EXPECT_FALSE(r.ParseFromString(six));
+  EXPECT_FALSE(decode(six, reader));
+}
+
 TEST(FrameWire, TruncatedInputsAreRejected) {
   std::mt19937_64 rng(11);
   FrameReader reader;
