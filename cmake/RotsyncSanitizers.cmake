@@ -38,6 +38,10 @@ if(ROTSYNC_SANITIZE STREQUAL "address")
 elseif(ROTSYNC_SANITIZE STREQUAL "thread")
   add_compile_options(-fsanitize=thread ${_san_common})
   add_link_options(-fsanitize=thread)
+  # TurnSet's stepping loop is cloned for AVX2 and chosen by an ifunc
+  # resolver (math/src/turn_set.cc), which runs before TSan's run-time is up
+  # and crashes in its instrumentation: the baseline loop only.
+  add_compile_definitions(ROTSYNC_NO_STEP_CLONES)
 elseif(ROTSYNC_SANITIZE STREQUAL "fuzzer")
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "ROTSYNC_SANITIZE=fuzzer needs clang (libFuzzer): "
