@@ -54,7 +54,11 @@ nlohmann::json config_json(const LoadOptions& o) {
           {"sweep_steps", o.sweep_steps},
           {"objective_min_fps", o.objective_min_fps},
           {"objective_max_gap_periods", o.objective_max_gap_periods},
-          {"objective_max_errors", o.objective_max_errors}};
+          {"objective_max_errors", o.objective_max_errors},
+          // Whether credentials were used; never the token or the files.
+          {"tls", o.uses_tls()},
+          {"tls_client_certificate", !o.tls_cert.empty()},
+          {"token", o.uses_token()}};
 }
 
 std::string fmt(const char* format, double v) {
@@ -140,7 +144,9 @@ nlohmann::json to_json(const Report& r) {
   j["pushes"] = {{"sent", r.pushes_sent},
                  {"visible", r.pushes_visible},
                  {"visible_samples", r.push_to_visible.count()},
-                 {"send_lag_max_ms", us_to_ms(r.push_send_lag_max_us)}};
+                 {"send_lag_max_ms", us_to_ms(r.push_send_lag_max_us)},
+                 {"sent_in_window", r.pushes_sent_in_window},
+                 {"set_targets_completed_in_window", r.set_targets_completed_in_window}};
   j["gap_ms"] = percentiles_ms(r.gap);
   j["push_to_visible_ms"] = percentiles_ms(r.push_to_visible);
   j["staleness_ms"] = percentiles_ms(r.staleness);
@@ -159,6 +165,7 @@ nlohmann::json to_json(const Report& r) {
     j["server"] = nullptr;
   }
   j["server_error"] = r.server_error;
+  j["setup_retries"] = r.setup_retries;
   auto opt = [](const std::optional<double>& v) -> nlohmann::json {
     if (v) return *v;
     return nullptr;
@@ -258,6 +265,9 @@ void print_summary(std::ostream& out, const Report& r) {
       << " subscribers on " << c.connections << " connection(s), " << fmt("%g", r.tick_hz)
       << " Hz, " << fmt("%g", c.push_rate) << " pushes/s via " << push_mode_name(c.push_mode)
       << "\n";
+  out << "  Credentials:     " << (c.uses_tls() ? "TLS" : "plaintext")
+      << (c.tls_cert.empty() ? "" : " with a client certificate") << ", "
+      << (c.uses_token() ? "a bearer token" : "no token") << "\n";
   out << "  Frames:          " << r.frames << " (" << grouped(r.frames_per_second())
       << "/s; per subscriber mean " << fmt("%.2f", r.fps_per_subscriber_mean()) << "/s, min "
       << fmt("%.2f", r.fps_per_subscriber_min()) << "/s)\n";
@@ -269,7 +279,18 @@ void print_summary(std::ostream& out, const Report& r) {
                     : 0.0;
   out << "  Pushes:          sent " << r.pushes_sent << ", seen moving " << r.pushes_visible << " ("
       << fmt("%.1f", visible_pct) << "%), worst send lag "
-      << fmt("%.3f", us_to_ms(r.push_send_lag_max_us)) << " ms\n";
+      << fmt("%.3f", us_to_ms(r.push_send_lag_max_us)) << " ms; during the measured time "
+      << r.pushes_sent_in_window << " sent ("
+      << grouped(r.duration_s > 0 ? static_cast<double>(r.pushes_sent_in_window) / r.duration_s : 0)
+      << "/s)";
+  if (c.push_mode == PushMode::kSetTarget) {
+    out << ", " << r.set_targets_completed_in_window << " SetTarget calls completed ("
+        << grouped(r.duration_s > 0
+                       ? static_cast<double>(r.set_targets_completed_in_window) / r.duration_s
+                       : 0)
+        << "/s)";
+  }
+  out << "\n";
   if (r.server) {
     out << "  Server:          " << static_cast<std::uint64_t>(r.server->ticks) << " ticks, "
         << static_cast<std::uint64_t>(r.server->missed_ticks) << " missed; tick lateness mean "

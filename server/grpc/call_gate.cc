@@ -94,21 +94,22 @@ absl::Status CallGate::refuse(std::string_view reason, std::string_view who,
 }
 
 absl::StatusOr<std::shared_ptr<const auth::Principal>> CallGate::verify_bearer(
-    std::string_view value, std::string_view method, std::string_view peer) {
+    std::string_view value, std::string_view method, std::string_view peer,
+    std::string_view who) {
   const std::optional<std::string_view> token = bearer_token(value);
   if (!token) {
-    return refuse("malformed", "an unauthenticated caller", peer, method,
+    return refuse("malformed", who, peer, method,
                   absl::UnauthenticatedError(
                       "the authorization metadata must be 'Bearer <token>'"));
   }
   if (deps_.tokens == nullptr) {
-    return refuse("unknown_kid", "an unauthenticated caller", peer, method,
+    return refuse("unknown_kid", who, peer, method,
                   absl::UnauthenticatedError(
                       "this server accepts no tokens (it has no --auth-keys)"));
   }
   auth::Verified v = deps_.tokens->verify(*token, now_unix_s());
   if (!v.ok()) {
-    return refuse(auth::failure_label(v.failure), "an unauthenticated caller", peer, method,
+    return refuse(auth::failure_label(v.failure), who, peer, method,
                   absl::UnauthenticatedError(v.message));
   }
   return std::move(v.principal);
@@ -116,6 +117,11 @@ absl::StatusOr<std::shared_ptr<const auth::Principal>> CallGate::verify_bearer(
 
 absl::StatusOr<std::shared_ptr<const auth::Principal>> CallGate::authenticate(
     const ::grpc::ServerContextBase& context, std::string_view method, std::string_view peer) {
+  // With no authentication configured every caller is the anonymous
+  // backend (on loopback, config validation sees to that): a token is not
+  // read, so that a client set up for a secured server (ROTSYNC_TOKEN in
+  // its environment) still works against a local one.
+  if (!required_) return anonymous_;
   const auto& metadata = context.client_metadata();
   const auto [first, last] = metadata.equal_range("authorization");
   if (first != last) {
@@ -124,7 +130,7 @@ absl::StatusOr<std::shared_ptr<const auth::Principal>> CallGate::authenticate(
                     absl::UnauthenticatedError(
                         "the call carries more than one authorization metadata entry"));
     }
-    return verify_bearer(view(first->second), method, peer);
+    return verify_bearer(view(first->second), method, peer, "an unauthenticated caller");
   }
   const std::shared_ptr<const ::grpc::AuthContext> auth = context.auth_context();
   if (auth && auth->IsPeerAuthenticated()) {
@@ -146,7 +152,6 @@ absl::StatusOr<std::shared_ptr<const auth::Principal>> CallGate::authenticate(
                       "' is not a backend's (--auth-backend-principals), and the call "
                       "carries no token"));
   }
-  if (!required_) return anonymous_;
   return refuse("missing", "an unauthenticated caller", peer, method,
                 absl::UnauthenticatedError(
                     deps_.config.tls_client_auth == config::TlsClientAuth::kNone
@@ -213,7 +218,7 @@ std::optional<std::chrono::system_clock::time_point> CallGate::expiry(
 
 absl::Status CallGate::check_unexpired(const Caller& caller) {
   const std::int64_t exp = caller.principal->expires_at;
-  if (exp == 0 || now_unix_s() <= exp + deps_.config.auth_leeway.count()) return absl::OkStatus();
+  if (exp == 0 || now_unix_s() < exp + deps_.config.auth_leeway.count()) return absl::OkStatus();
   return refuse("expired", caller.principal->describe(), caller.peer, caller.method,
                 absl::UnauthenticatedError(
                     "the stream's token expired at " + std::to_string(exp) +
@@ -228,7 +233,8 @@ absl::StatusOr<Caller> CallGate::refresh(const Caller& current, std::string_view
     return absl::InvalidArgumentError(
         "bearer_token: this stream was not opened with a token, so it has none to refresh");
   }
-  auto principal = verify_bearer(std::string("Bearer ") + std::string(token), "Sync", current.peer);
+  auto principal = verify_bearer(std::string("Bearer ") + std::string(token), "Sync", current.peer,
+                                 current.principal->describe() + " (refreshing its stream)");
   if (!principal.ok()) return principal.status();
   if ((*principal)->issuer != current.principal->issuer ||
       (*principal)->subject != current.principal->subject) {

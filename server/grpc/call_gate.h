@@ -6,9 +6,10 @@
 //      by the Authenticator (auth/authenticator.h): the token's principal;
 //   2. else a client certificate that TLS verified, whose SAN entry or CN
 //      is listed in --auth-backend-principals: a backend;
-//   3. else, only when no authentication is configured (no --auth-keys and
+//   3. when no authentication is configured (no --auth-keys and
 //      --tls-client-auth none, which config validation allows on loopback
-//      listeners alone, or with --insecure): the anonymous backend.
+//      listeners alone, or with --insecure): every caller is the anonymous
+//      backend, and a token it sends is not read.
 //   Otherwise UNAUTHENTICATED (no credential, a bad token: its reason) or
 //   PERMISSION_DENIED (a certificate that is not a backend's).
 // Then one RPC is charged to the caller's rate (RESOURCE_EXHAUSTED beyond
@@ -130,9 +131,12 @@ class CallGate {
  private:
   absl::StatusOr<std::shared_ptr<const auth::Principal>> authenticate(
       const ::grpc::ServerContextBase& context, std::string_view method, std::string_view peer);
+  // `who` names the caller in refusal logs ("an unauthenticated caller", or
+  // the principal refreshing its stream).
   absl::StatusOr<std::shared_ptr<const auth::Principal>> verify_bearer(std::string_view value,
                                                                        std::string_view method,
-                                                                       std::string_view peer);
+                                                                       std::string_view peer,
+                                                                       std::string_view who);
   // Counts and logs a refusal; returns `status` for the caller to answer.
   absl::Status refuse(std::string_view reason, std::string_view who, std::string_view peer,
                       std::string_view method, absl::Status status);
