@@ -27,6 +27,7 @@
 //     objects asked for (with Euler angles when asked).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -88,7 +89,13 @@ void check_invalid(const absl::Status& s) {
   check_refusal(s, {absl::StatusCode::kInvalidArgument});
 }
 
-bool unit(const math::Quat& q, double tolerance) {
+// What the codec hands the core: a quaternion read from the wire that is
+// unit to single precision keeps its bits (codec::parse_quaternion), so its
+// norm is within two float epsilons of 1; anything it computes or
+// renormalises is unit to double precision.
+constexpr double kCodecUnit = 2.0 * static_cast<double>(std::numeric_limits<float>::epsilon()) + 1e-12;
+
+bool unit(const math::Quat& q, double tolerance = kCodecUnit) {
   const double n = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
   return std::isfinite(n) && std::abs(n - 1) <= tolerance;
 }
@@ -109,11 +116,11 @@ void check_command(const core::CommandKind& kind) {
       [](const auto& c) {
         using T = std::decay_t<decltype(c)>;
         if constexpr (std::is_same_v<T, core::AbsoluteTarget>) {
-          FUZZ_CHECK(unit(c.orientation, 1e-9), "an absolute target is unit");
+          FUZZ_CHECK(unit(c.orientation), "an absolute target is unit");
         } else if constexpr (std::is_same_v<T, core::RelativeTarget>) {
-          FUZZ_CHECK(unit(c.rotation, 1e-9), "a relative rotation is unit");
+          FUZZ_CHECK(unit(c.rotation), "a relative rotation is unit");
         } else if constexpr (std::is_same_v<T, core::Snap>) {
-          FUZZ_CHECK(unit(c.orientation, 1e-9), "a snap is unit");
+          FUZZ_CHECK(unit(c.orientation), "a snap is unit");
         } else {
           FUZZ_CHECK(std::isfinite(c.max_speed_rad_per_s) && c.max_speed_rad_per_s >= 0,
                      "a speed is finite and >= 0");
@@ -252,7 +259,7 @@ void create_object(const v1::CreateObjectRequest& r) {
     check_invalid(spec.status());
     return;
   }
-  FUZZ_CHECK(unit(spec->orientation, 1e-9), "a unit orientation");
+  FUZZ_CHECK(unit(spec->orientation), "a unit orientation");
   FuzzRoom room;
   FUZZ_CHECK(room.room().create_object(*spec).ok(), "the core accepts what the codec accepts");
   room.tick();
@@ -303,7 +310,7 @@ void apply_targets(const std::string& room, std::span<const TargetEntry> entries
       check_invalid(p.status());
       return;
     }
-    if (p->resolved) FUZZ_CHECK(unit(*p->resolved, 1e-9), "a resolved target is unit");
+    if (p->resolved) FUZZ_CHECK(unit(*p->resolved), "a resolved target is unit");
     if (!p->needs_position()) check_command(std::get<core::CommandKind>(p->kind));
     parsed.push_back(std::move(*p));
   }
@@ -326,7 +333,7 @@ void apply_targets(const std::string& room, std::span<const TargetEntry> entries
       return;
     }
     check_command(*kind);
-    FUZZ_CHECK(parsed[i].resolved && unit(*parsed[i].resolved, 1e-9), "resolved, unit");
+    FUZZ_CHECK(parsed[i].resolved && unit(*parsed[i].resolved), "resolved, unit");
     commands.push_back({id, std::move(*kind)});
   }
   FUZZ_CHECK(r.room().enqueue_all(std::move(commands), 1).ok(),
