@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cstdint>
 #include <cstdio>
 #include <exception>
@@ -458,8 +459,20 @@ absl::StatusOr<std::vector<FileValue>> parse_config_text(std::string_view text,
 
 std::string config_file_line(const Setting& s, const std::string& value) {
   switch (s.kind) {
+    case ValueKind::kReal: {
+      // real_text() writes a large whole value positionally
+      // ("266666666666666670000"); TOML reads digits alone as an integer,
+      // and one beyond 64 bits is an error there, so such a value is
+      // written as the float it is.
+      std::int64_t as_integer;
+      const char* end = value.data() + value.size();
+      const auto [ptr, ec] = std::from_chars(value.data(), end, as_integer);
+      const bool integer_text = !value.empty() &&
+                                value.find_first_not_of("+-0123456789") == std::string::npos;
+      if (integer_text && (ec != std::errc() || ptr != end)) return s.name + " = " + value + ".0";
+      return s.name + " = " + value;
+    }
     case ValueKind::kWhole:
-    case ValueKind::kReal:
     case ValueKind::kBool:
       return s.name + " = " + value;
     case ValueKind::kList: {

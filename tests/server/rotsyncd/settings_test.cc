@@ -114,6 +114,25 @@ TEST(ConfigText, EveryExampleReadsBack) {
   }
 }
 
+// Found by the settings fuzz target: a real value too large for a 64-bit
+// integer (2.6e20, from the file's 266666666666666666666.5) was written by
+// config_file_line() as digits alone, which TOML reads as an integer and
+// refuses; it is written as a float and reads back as itself. Values that
+// fit stay as they are.
+TEST(ConfigText, LargeRealValuesReadBackAsThemselves) {
+  const config::Setting* s = config::find_setting("limit-rpcs-per-s");
+  ASSERT_NE(s, nullptr);
+  const auto v = read_ok("limit-rpcs-per-s = 266666666666666666666.5\n");
+  const std::string text = v.at("limit-rpcs-per-s");
+  const std::string line = config_file_line(*s, text);
+  EXPECT_EQ(line, "limit-rpcs-per-s = " + text + ".0");
+  EXPECT_EQ(read_ok(line + "\n").at("limit-rpcs-per-s"), text);
+  EXPECT_EQ(config_file_line(*s, "9223372036854775807"), "limit-rpcs-per-s = 9223372036854775807");
+  EXPECT_EQ(config_file_line(*s, "2.5"), "limit-rpcs-per-s = 2.5");
+  EXPECT_EQ(read_ok(config_file_line(*s, "9223372036854775808") + "\n").at("limit-rpcs-per-s"),
+            "9223372036854775808");
+}
+
 TEST(ConfigText, ErrorsNameTheLine) {
   struct Case {
     std::string text;
