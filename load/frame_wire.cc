@@ -6,7 +6,19 @@
 namespace rotsync::load::internal {
 namespace {
 
-enum WireType : std::uint32_t { kVarint = 0, kFixed64 = 1, kLen = 2, kFixed32 = 5 };
+enum WireType : std::uint32_t {
+  kVarint = 0,
+  kFixed64 = 1,
+  kLen = 2,
+  kStartGroup = 3,
+  kEndGroup = 4,
+  kFixed32 = 5
+};
+
+// Groups nest at most this deep, protobuf's default recursion limit (which
+// also counts the messages around them: the readers accept a few levels
+// more than protobuf, never fewer).
+constexpr int kMaxGroupDepth = 100;
 
 // Reads a varint at p (< end); advances p. False: truncated or over 10 bytes.
 inline bool read_varint(const std::uint8_t*& p, const std::uint8_t* end, std::uint64_t& v) {
@@ -53,8 +65,11 @@ inline bool read_len(const std::uint8_t*& p, const std::uint8_t* end, const std:
   return true;
 }
 
-// Skips a field's value of wire type `type`.
-inline bool skip(const std::uint8_t*& p, const std::uint8_t* end, std::uint32_t type) {
+// Skips the value of field `field`, of wire type `type`. No message of the
+// schema has groups, but protobuf skips one as an unknown field (its fields
+// up to the end tag of the same number), and so does the reader.
+inline bool skip(const std::uint8_t*& p, const std::uint8_t* end, std::uint32_t field,
+                 std::uint32_t type, int depth = 0) {
   switch (type) {
     case kVarint: {
       std::uint64_t v = 0;
@@ -73,7 +88,15 @@ inline bool skip(const std::uint8_t*& p, const std::uint8_t* end, std::uint32_t 
       if (end - p < 4) return false;
       p += 4;
       return true;
-    default:  // groups (3, 4) are not in this schema; 6, 7 are invalid
+    case kStartGroup:
+      if (depth >= kMaxGroupDepth) return false;
+      for (;;) {
+        std::uint32_t f = 0, t = 0;
+        if (p == end || !read_tag(p, end, f, t)) return false;
+        if (t == kEndGroup) return f == field;
+        if (!skip(p, end, f, t, depth + 1)) return false;
+      }
+    default:  // an end tag without its start; 6 and 7 are invalid
       return false;
   }
 }
@@ -101,7 +124,7 @@ bool parse_quaternion(const std::uint8_t* p, const std::uint8_t* end, WireQuat& 
         case 3: q.z = f; break;
         default: q.w = f; break;
       }
-    } else if (!skip(p, end, type)) {
+    } else if (!skip(p, end, field, type)) {
       return false;
     }
   }
@@ -172,7 +195,8 @@ class PieceCursor {
     }
     return true;
   }
-  bool skip_value(std::uint32_t type) {
+  // As the contiguous skip(), groups included.
+  bool skip_value(std::uint32_t field, std::uint32_t type, int depth = 0) {
     std::uint64_t v = 0;
     switch (type) {
       case kVarint:
@@ -183,6 +207,14 @@ class PieceCursor {
         return len(v) && skip(v);
       case kFixed32:
         return skip(4);
+      case kStartGroup:
+        if (depth >= kMaxGroupDepth) return false;
+        for (;;) {
+          std::uint32_t f = 0, t = 0;
+          if (pos_ == limit_ || !tag(f, t)) return false;
+          if (t == kEndGroup) return f == field;
+          if (!skip_value(f, t, depth + 1)) return false;
+        }
       default:
         return false;
     }
@@ -232,7 +264,7 @@ bool FrameReader::count_pieces(const Piece* pieces, std::size_t n) {
     std::uint32_t field = 0, type = 0;
     if (!c.tag(field, type)) return false;
     if (field != 1 || type != kLen) {
-      if (!c.skip_value(type)) return false;
+      if (!c.skip_value(field, type)) return false;
       continue;
     }
     std::uint64_t frame_len = 0;
@@ -257,7 +289,7 @@ bool FrameReader::count_pieces(const Piece* pieces, std::size_t n) {
           ++(field == 5 ? object_count_ : removed_);
           if (!c.skip(v)) return false;
         }
-      } else if (!c.skip_value(type)) {
+      } else if (!c.skip_value(field, type)) {
         return false;
       }
     }
@@ -277,7 +309,7 @@ bool FrameReader::parse(const std::uint8_t* data, std::size_t size, Depth depth)
       const std::uint8_t* b = nullptr;
       const std::uint8_t* e = nullptr;
       if (!read_len(p, end, b, e) || !parse_frame(b, e)) return false;
-    } else if (!skip(p, end, type)) {
+    } else if (!skip(p, end, field, type)) {
       return false;
     }
   }
@@ -306,7 +338,7 @@ bool FrameReader::parse_frame(const std::uint8_t* p, const std::uint8_t* end) {
       } else {
         ++removed_;
       }
-    } else if (!skip(p, end, type)) {  // room_id (1) and unknown fields
+    } else if (!skip(p, end, field, type)) {  // room_id (1) and unknown fields
       return false;
     }
   }
@@ -325,7 +357,7 @@ bool FrameReader::parse_timestamp(const std::uint8_t* p, const std::uint8_t* end
       } else {
         nanos_ = static_cast<std::int32_t>(static_cast<std::uint32_t>(v));
       }
-    } else if (!skip(p, end, type)) {
+    } else if (!skip(p, end, field, type)) {
       return false;
     }
   }
@@ -351,7 +383,7 @@ bool FrameReader::parse_object(const std::uint8_t* p, const std::uint8_t* end) {
       if (!read_len(p, end, b, e)) return false;
       ++orientations;
       o.orientation = e - b == 20 ? b : nullptr;
-    } else if (!skip(p, end, type)) {  // euler (3) and unknown fields
+    } else if (!skip(p, end, field, type)) {  // euler (3) and unknown fields
       return false;
     }
   }
@@ -383,7 +415,7 @@ bool FrameReader::orientation(const WireObject& object, WireQuat& out) {
       const std::uint8_t* b = nullptr;
       const std::uint8_t* e = nullptr;
       if (!read_len(p, end, b, e) || !parse_quaternion(b, e, out)) return false;
-    } else if (!skip(p, end, type)) {
+    } else if (!skip(p, end, field, type)) {
       return false;
     }
   }

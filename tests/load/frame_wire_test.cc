@@ -252,6 +252,46 @@ TEST(FrameWire, TagsAreReadAsProtobufReadsThem) {
   EXPECT_FALSE(decode(six, reader));
 }
 
+// Found by the frame fuzz target: protobuf skips a group as an unknown
+// field (the schema has none), through its end tag of the same number,
+// nested groups included; the reader refused the frame instead.
+TEST(FrameWire, GroupsAreSkippedAsProtobufSkipsThem) {
+  // Group 1 { field 2 varint 16, group 9 { field 1 fixed32 } }: start tag
+  // 0x0b, end tag 0x0c; group 9 starts with 0x4b and ends with 0x4c.
+  const std::string group = std::string("\x0b\x10\x10\x4b\x0d\x01\x02\x03\x04\x4c\x0c", 11);
+  const std::string quat = group + std::string("\x15\x00\x00\x80\x3f", 5);
+  const std::string object = std::string("\x0a\x01" "a", 3) + group + "\x12" +
+                             static_cast<char>(quat.size()) + quat;
+  const std::string frame = std::string("\x10\x07", 2) + group + "\x2a" +
+                            static_cast<char>(object.size()) + object;
+  const std::string bytes = group + "\x0a" + static_cast<char>(frame.size()) + frame;
+  v1::SubscribeResponse r;
+  ASSERT_TRUE(r.ParseFromString(bytes));
+  FrameReader reader;
+  ASSERT_TRUE(decode(bytes, reader));
+  expect_same(r, reader);
+  ASSERT_EQ(reader.objects().size(), 1u);
+  WireQuat q;
+  ASSERT_TRUE(FrameReader::orientation(reader.objects()[0], q));
+  EXPECT_EQ(q.y, 1.0f);
+  const FrameReader::Piece whole{reinterpret_cast<const std::uint8_t*>(bytes.data()),
+                                 bytes.size()};
+  FrameReader pieced;
+  ASSERT_TRUE(pieced.count_pieces(&whole, 1));
+  EXPECT_EQ(pieced.object_count(), 1u);
+  EXPECT_EQ(pieced.tick(), 7u);
+
+  // Refused by both: an end tag of another number, a group never ended, an
+  // end tag with no start.
+  for (const std::string& bad : {std::string("\x0b\x10\x10\x14", 4),
+                                std::string("\x0b\x10\x10", 3), std::string("\x0c", 1)}) {
+    EXPECT_FALSE(r.ParseFromString(bad));
+    EXPECT_FALSE(decode(bad, reader));
+    const FrameReader::Piece p{reinterpret_cast<const std::uint8_t*>(bad.data()), bad.size()};
+    EXPECT_FALSE(pieced.count_pieces(&p, 1));
+  }
+}
+
 TEST(FrameWire, TruncatedInputsAreRejected) {
   std::mt19937_64 rng(11);
   FrameReader reader;
