@@ -24,8 +24,8 @@ from rotsyncd import (ROTSYNCD, BearerToken, FrameReader, Rotsyncd, ServerTestCa
                       pb_grpc, q, qt, reflection_pb2, reflection_pb2_grpc, run_rotsyncd,
                       start_outcome, wait_for)
 from tokens import (Ed25519Key, HmacKey, b64url, claims, hs256_by_hand, mint, public_pem,
-                    secret_parts, signed_by, tamper_payload, tamper_signature, unsigned,
-                    write_jwks)
+                    secret_parts, signed_by, stop_without_leaks, tamper_payload,
+                    tamper_signature, unsigned, write_jwks)
 import jwt
 
 UNAUTH = grpc.StatusCode.UNAUTHENTICATED
@@ -92,16 +92,8 @@ class AuthCase(ServerTestCase):
     @classmethod
     def tearDownClass(cls):
         try:
-            code = cls.server.terminate()
-            log = cls.server.stderr()
-            if code != 0:
-                raise AssertionError(f"rotsyncd exited {code}\n{log}")
-            leaked = [s for t in cls.sent for s in secret_parts(t) if s in log]
-            if leaked:
-                raise AssertionError(f"{cls.__name__}: rotsyncd's stderr shows token material: "
-                                     f"{leaked}")
+            stop_without_leaks(cls.server, cls.sent, cls.__name__)
         finally:
-            cls.server.kill()
             cls.tmp.cleanup()
 
     @classmethod

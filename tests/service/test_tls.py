@@ -17,7 +17,7 @@ from cryptography import x509
 from rotsyncd import (BearerToken, FrameReader, Rotsyncd, ServerTestCase, metric, pb, pb_grpc,
                       start_outcome, wait_for)
 from certs import CertAuthority, serial_of
-from tokens import Ed25519Key, mint, secret_parts, tamper_signature, write_jwks
+from tokens import Ed25519Key, mint, stop_without_leaks, tamper_signature, write_jwks
 
 UNAUTH = grpc.StatusCode.UNAUTHENTICATED
 DENIED = grpc.StatusCode.PERMISSION_DENIED
@@ -98,16 +98,7 @@ class TlsCase(ServerTestCase):
 
     @classmethod
     def tearDownClass(cls):
-        try:
-            code = cls.server.terminate()
-            log = cls.server.stderr()
-            if code != 0:
-                raise AssertionError(f"rotsyncd exited {code}\n{log}")
-            leaked = [s for t in cls.sent for s in secret_parts(t) if s in log]
-            if leaked:
-                raise AssertionError(f"rotsyncd's stderr shows token material: {leaked}")
-        finally:
-            cls.server.kill()
+        stop_without_leaks(cls.server, cls.sent, cls.__name__)
 
     @classmethod
     def remember(cls, token):

@@ -144,3 +144,19 @@ def secret_parts(token):
     16 characters): what a log must never show."""
     parts = [token] + token.split(".")[1:]
     return [s for s in parts if len(s) >= 16]
+
+
+def stop_without_leaks(server, sent, who):
+    """Stops `server` (a rotsyncd.Rotsyncd) with SIGTERM and checks that it
+    exited 0 and that its stderr shows no part of the tokens in `sent`
+    (AssertionError naming `who` otherwise); kills it whatever happens."""
+    try:
+        code = server.terminate()
+        log = server.stderr()
+        if code != 0:
+            raise AssertionError(f"{who}: rotsyncd exited {code}\n{log}")
+        leaked = [s for t in sent for s in secret_parts(t) if s in log]
+        if leaked:
+            raise AssertionError(f"{who}: rotsyncd's stderr shows token material: {leaked}")
+    finally:
+        server.kill()
