@@ -9,18 +9,6 @@
 
 namespace rotsync::load {
 
-const char* push_mode_name(PushMode mode) noexcept {
-  switch (mode) {
-    case PushMode::kSetTarget:
-      return "setTarget";
-    case PushMode::kPush:
-      return "push";
-    case PushMode::kSync:
-      return "sync";
-  }
-  return "?";
-}
-
 std::string default_server() {
   const char* env = std::getenv("ROTSYNC_SERVER");
   return env != nullptr && *env != '\0' ? std::string(env) : std::string("127.0.0.1:50051");

@@ -22,8 +22,19 @@ enum class PushMode {
   kSync,       // the subscribers are Sync streams; pushes ride on them
 };
 
-// "setTarget", "push", "sync".
-const char* push_mode_name(PushMode mode) noexcept;
+// "setTarget", "push", "sync". Inline: the report library (rotsync_load_stats,
+// below rotsync_load) names the mode too.
+constexpr const char* push_mode_name(PushMode mode) noexcept {
+  switch (mode) {
+    case PushMode::kSetTarget:
+      return "setTarget";
+    case PushMode::kPush:
+      return "push";
+    case PushMode::kSync:
+      return "sync";
+  }
+  return "?";
+}
 
 // $ROTSYNC_SERVER when it is set and not empty, else "127.0.0.1:50051".
 std::string default_server();
