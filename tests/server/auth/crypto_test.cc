@@ -12,6 +12,8 @@
 namespace rotsync::auth::crypto {
 namespace {
 
+using testing::bytes;
+
 std::string hex(const Sha256Digest& d) {
   static constexpr char kDigits[] = "0123456789abcdef";
   std::string out;
@@ -22,7 +24,6 @@ std::string hex(const Sha256Digest& d) {
   return out;
 }
 
-std::string bytes(std::string_view b64) { return base64url_decode(b64).value(); }
 
 TEST(Sha256, KnownAnswers) {
   // FIPS 180-2 appendix B.1, and the empty string.

@@ -7,9 +7,9 @@
 namespace rotsync::auth {
 namespace {
 
+using testing::bytes;
 using testing::json;
 
-std::string bytes(std::string_view b64) { return base64url_decode(b64).value(); }
 
 TEST(ReadKid, ReadsAndChecksTheKid) {
   EXPECT_EQ(read_kid(json{{"kid", "k-1"}}).value(), "k-1");

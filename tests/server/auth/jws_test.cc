@@ -13,6 +13,7 @@
 namespace rotsync::auth {
 namespace {
 
+using testing::bytes;
 using testing::json;
 
 // RFC 7515 appendix A.1: HS256. The header has a CR LF and a space, so a
@@ -38,7 +39,6 @@ constexpr std::string_view kA4Token =
     "."
     "hgyY0il_MGCjP0JzlnLWG1PPOt7-09PGcvMg3AIbQR6dWbhijcNR4ki4iylGjg5BhVsPt9g7sVvpAr_MuM0KAg";
 
-std::string bytes(std::string_view b64) { return base64url_decode(b64).value(); }
 
 const JwsParts& parts_of(const JwsResult& r) {
   if (const auto* e = std::get_if<TokenError>(&r)) {

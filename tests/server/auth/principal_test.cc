@@ -5,7 +5,7 @@
 namespace rotsync::auth {
 namespace {
 
-Principal token_principal(Role role) {
+Principal scoped_principal(Role role) {
   Principal p;
   p.source = Principal::Source::kToken;
   p.role = role;
@@ -37,7 +37,7 @@ TEST(Principal, DefaultIsAnAnonymousSpectator) {
 }
 
 TEST(Principal, InScope) {
-  const Principal player = token_principal(Role::kPlayer);
+  const Principal player = scoped_principal(Role::kPlayer);
   EXPECT_TRUE(player.in_scope("r1"));
   EXPECT_TRUE(player.in_scope("r3"));
   EXPECT_FALSE(player.in_scope("r2"));
@@ -48,46 +48,46 @@ TEST(Principal, InScope) {
   all.all_rooms = true;
   EXPECT_TRUE(all.in_scope("r2"));
 
-  const Principal spectator = token_principal(Role::kSpectator);
+  const Principal spectator = scoped_principal(Role::kSpectator);
   EXPECT_TRUE(spectator.in_scope("r1"));
   EXPECT_FALSE(spectator.in_scope("r2"));
 
-  Principal backend = token_principal(Role::kBackend);
+  Principal backend = scoped_principal(Role::kBackend);
   backend.rooms.clear();
   EXPECT_TRUE(backend.in_scope("r2"));
 }
 
 TEST(Principal, Owns) {
-  const Principal player = token_principal(Role::kPlayer);
+  const Principal player = scoped_principal(Role::kPlayer);
   EXPECT_TRUE(player.owns("alice"));
   EXPECT_TRUE(player.owns("team-a"));
   EXPECT_FALSE(player.owns("team-b"));
   EXPECT_FALSE(player.owns(""));  // an object without owner: backends only
 
-  const Principal spectator = token_principal(Role::kSpectator);
+  const Principal spectator = scoped_principal(Role::kSpectator);
   EXPECT_FALSE(spectator.owns("alice"));
 
-  const Principal backend = token_principal(Role::kBackend);
+  const Principal backend = scoped_principal(Role::kBackend);
   EXPECT_TRUE(backend.owns("anyone"));
   EXPECT_TRUE(backend.owns(""));
 }
 
 TEST(Principal, LimitKey) {
-  EXPECT_EQ(token_principal(Role::kPlayer).limit_key(), std::string("token:game\x1f" "alice"));
+  EXPECT_EQ(scoped_principal(Role::kPlayer).limit_key(), std::string("token:game\x1f" "alice"));
   EXPECT_EQ(Principal::certificate_backend("game-1").limit_key(), "cert:game-1");
   EXPECT_EQ(Principal::anonymous_backend().limit_key(), "anonymous");
   // Issuers do not share a key space.
-  Principal other = token_principal(Role::kPlayer);
+  Principal other = scoped_principal(Role::kPlayer);
   other.issuer = "other";
-  EXPECT_NE(other.limit_key(), token_principal(Role::kPlayer).limit_key());
+  EXPECT_NE(other.limit_key(), scoped_principal(Role::kPlayer).limit_key());
 }
 
 TEST(Principal, Describe) {
-  EXPECT_EQ(token_principal(Role::kPlayer).describe(), "player 'alice'");
-  EXPECT_EQ(token_principal(Role::kSpectator).describe(), "spectator 'alice'");
+  EXPECT_EQ(scoped_principal(Role::kPlayer).describe(), "player 'alice'");
+  EXPECT_EQ(scoped_principal(Role::kSpectator).describe(), "spectator 'alice'");
   EXPECT_EQ(Principal::certificate_backend("game-1").describe(), "backend 'cert:game-1'");
   EXPECT_EQ(Principal::anonymous_backend().describe(), "anonymous");
-  Principal odd = token_principal(Role::kPlayer);
+  Principal odd = scoped_principal(Role::kPlayer);
   odd.subject = "o'neil";
   EXPECT_EQ(odd.describe(), "player 'o\\'neil'");
   EXPECT_EQ(Principal::certificate_backend("a\nb").describe(), "backend 'cert:a\\x0ab'");

@@ -26,6 +26,9 @@ using nlohmann::json;
 using ::rotsync::testing::message;
 using ::rotsync::testing::status_of;
 
+// The bytes a base64url text stands for (the text must be valid).
+inline std::string bytes(std::string_view b64) { return base64url_decode(b64).value(); }
+
 // RFC 8037 appendix A.1: the Ed25519 key of the JOSE examples.
 inline constexpr std::string_view kEdD = "nWGxne_9WmC6hEr0kuwsxERJxWl7MmkZcDusAxyuf2A";
 inline constexpr std::string_view kEdX = "11qYAYKxCrfVS_7TyWQHOg7hcvPapiMlrwIaaPcHURo";

@@ -11,6 +11,8 @@
 namespace rotsync::codec {
 namespace {
 
+using testing::kInf;
+using testing::kNaN;
 using testing::quat_near;
 
 v1::Quaternion quat(float x, float y, float z, float w) {
@@ -30,8 +32,6 @@ v1::Vector3 vec(double x, double y, double z) {
   return v;
 }
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 TEST(ParseQuaternion, NormalisesWithinToleranceAndCanonicalises) {
   auto q = parse_quaternion(quat(0.7f, 0, 0, 0.7f), "q");

@@ -14,10 +14,10 @@ namespace rotsync::codec {
 namespace {
 
 using testing::message;
+using testing::kInf;
+using testing::kNaN;
 using testing::quat_near;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // --- Time ------------------------------------------------------------------
 

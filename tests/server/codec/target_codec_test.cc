@@ -17,10 +17,10 @@ namespace rotsync::codec {
 namespace {
 
 using testing::message;
+using testing::kInf;
+using testing::kNaN;
 using testing::quat_near;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 const double kH = std::sqrt(0.5);  // sin 45 = cos 45
 const float kHf = static_cast<float>(kH);
 

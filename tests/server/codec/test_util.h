@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include <absl/status/status.h>
@@ -16,6 +17,9 @@ namespace rotsync::codec::testing {
 
 using ::rotsync::testing::message;
 using ::rotsync::testing::status_of;
+
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Component-wise (not up to sign): the codec promises canonical w >= 0.
 inline ::testing::AssertionResult quat_near(const math::Quat& actual,

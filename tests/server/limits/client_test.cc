@@ -16,7 +16,7 @@ using core::Nanos;
 using std::chrono::milliseconds;
 using std::chrono::seconds;
 
-LimitConfig small_config() {
+LimitConfig client_config() {
   LimitConfig c;
   c.rpcs_per_s = 10;
   c.rpc_burst = 20;
@@ -43,7 +43,7 @@ TEST(Client, KeyAndDistinctIncreasingIds) {
 }
 
 TEST(Client, RpcsAtTheirBurstThenTheirRate) {
-  Client c("k", small_config(), Nanos(0));
+  Client c("k", client_config(), Nanos(0));
   for (int i = 0; i < 20; ++i) EXPECT_TRUE(c.take_rpc(Nanos(0))) << i;
   EXPECT_FALSE(c.take_rpc(Nanos(0)));
   EXPECT_FALSE(c.take_rpc(milliseconds(100) - Nanos(1)));
@@ -52,7 +52,7 @@ TEST(Client, RpcsAtTheirBurstThenTheirRate) {
 }
 
 TEST(Client, TargetsAllOrNothing) {
-  Client c("k", small_config(), Nanos(0));
+  Client c("k", client_config(), Nanos(0));
   EXPECT_TRUE(c.take_targets(7, Nanos(0)).granted);
   const auto refused = c.take_targets(4, Nanos(0));
   EXPECT_FALSE(refused.granted);
@@ -64,7 +64,7 @@ TEST(Client, TargetsAllOrNothing) {
 
 // retry_at is the first nanosecond at which the same take succeeds.
 TEST(Client, RetryAtIsWhenTheTargetsAreThere) {
-  Client c("k", small_config(), seconds(5));
+  Client c("k", client_config(), seconds(5));
   ASSERT_TRUE(c.take_targets(10, seconds(5)).granted);
   const auto one = c.take_targets(1, seconds(5));
   ASSERT_FALSE(one.granted);
@@ -81,7 +81,7 @@ TEST(Client, RetryAtIsWhenTheTargetsAreThere) {
 }
 
 TEST(Client, MoreTargetsThanTheBurstAreNeverGranted) {
-  Client c("k", small_config(), Nanos(0));
+  Client c("k", client_config(), Nanos(0));
   const auto grant = c.take_targets(11, seconds(1000));  // full, and still not enough
   EXPECT_FALSE(grant.granted);
   EXPECT_EQ(grant.retry_at, std::nullopt);
@@ -92,7 +92,7 @@ TEST(Client, MoreTargetsThanTheBurstAreNeverGranted) {
 }
 
 TEST(Client, StreamsUpToTheirMaximumAndAfterRelease) {
-  Client c("k", small_config(), Nanos(0));
+  Client c("k", client_config(), Nanos(0));
   for (int i = 0; i < 3; ++i) EXPECT_TRUE(c.open_stream()) << i;
   EXPECT_FALSE(c.open_stream());
   EXPECT_EQ(c.open_streams(), 3u);  // the refused one is not counted
@@ -106,7 +106,7 @@ TEST(Client, StreamsUpToTheirMaximumAndAfterRelease) {
 }
 
 TEST(Client, RoomsUpToTheirMaximumAndAfterRelease) {
-  Client c("k", small_config(), Nanos(0));
+  Client c("k", client_config(), Nanos(0));
   EXPECT_TRUE(c.add_room());
   EXPECT_TRUE(c.add_room());
   EXPECT_FALSE(c.add_room());
