@@ -22,6 +22,16 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 option(ROTSYNC_BUILD_TESTS "Build the tests" ON)
 option(ROTSYNC_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(ROTSYNC_WERROR "Treat warnings as errors" OFF)
+# Unity builds: each target's sources compiled four at a time, as one
+# translation unit, so that the heavy headers (gRPC, protobuf, CLI11,
+# GoogleTest) are parsed, and their inline code generated, once per four
+# files instead of once per file: a clean build takes about half the CPU
+# time. Turn it off while editing one file at a time.
+option(ROTSYNC_UNITY_BUILD "Compile each target's sources in batches of four" ON)
+if(ROTSYNC_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 4)
+endif()
 
 include(cmake/RotsyncWarnings.cmake)
 # ROTSYNC_SANITIZE=address|thread|fuzzer: the sanitizer builds (before any
