@@ -15,6 +15,23 @@ constexpr std::size_t kMaxShards = 16;
 
 using Digest = crypto::Sha256Digest;
 
+Verified refused(TokenError e) {
+  Verified v;
+  v.failure = e.failure;
+  v.message = std::move(e.message);
+  return v;
+}
+
+Verified no_keys() {
+  return refused({Failure::kUnknownKey, "no token keys are configured"});
+}
+
+}  // namespace
+
+// Not in the anonymous namespace: Authenticator::Shard (external linkage)
+// holds them, and GCC refuses that in a unity build (-Wsubobject-linkage).
+namespace authenticator_cache {
+
 // The digest is already uniformly distributed; byte 0 picks the shard, so
 // the table hashes bytes 8..15.
 struct DigestHash {
@@ -32,22 +49,12 @@ struct Entry {
   bool referenced = false;  // hit since the CLOCK hand last passed it
 };
 
-Verified refused(TokenError e) {
-  Verified v;
-  v.failure = e.failure;
-  v.message = std::move(e.message);
-  return v;
-}
-
-Verified no_keys() {
-  return refused({Failure::kUnknownKey, "no token keys are configured"});
-}
-
-}  // namespace
+}  // namespace authenticator_cache
 
 // alignas: shards are locked by different threads; keep each mutex on its
 // own cache line.
 struct alignas(64) Authenticator::Shard {
+  using Entry = authenticator_cache::Entry;
   explicit Shard(std::size_t cap) : capacity(cap) { ring.reserve(cap); }
 
   // Puts the entry in, evicting by CLOCK when full. Caller holds mu.
@@ -87,7 +94,7 @@ struct alignas(64) Authenticator::Shard {
 
   std::mutex mu;
   const std::size_t capacity;
-  absl::flat_hash_map<Digest, Entry, DigestHash> map;  // guarded by mu
+  absl::flat_hash_map<Digest, Entry, authenticator_cache::DigestHash> map;  // guarded by mu
   std::vector<Digest> ring;                            // guarded by mu
   std::size_t hand = 0;                                // guarded by mu
   std::uint64_t hits = 0;                              // guarded by mu
@@ -143,7 +150,7 @@ Verified Authenticator::verify(std::string_view token, std::int64_t now_unix_s) 
     if (it != shard->map.end() &&
         it->second.generation == generation_.load(std::memory_order_acquire)) {
       ++shard->hits;
-      Entry& e = it->second;
+      Shard::Entry& e = it->second;
       if (auto refusal = check_window(e.window, now_unix_s, options_.verify.leeway_s)) {
         e.referenced = false;  // of no more use: the next eviction may take it
         return refused(*std::move(refusal));
@@ -173,7 +180,7 @@ Verified Authenticator::verify(std::string_view token, std::int64_t now_unix_s) 
     // Keys replaced while this call verified: its result must not outlive
     // the call.
     if (generation == generation_.load(std::memory_order_acquire)) {
-      shard->insert(*digest, Entry{v.principal, v.window, generation, false}, generation);
+      shard->insert(*digest, Shard::Entry{v.principal, v.window, generation, false}, generation);
     }
   }
   return v;

@@ -24,6 +24,10 @@ function(rotsync_fuzz_target name)
     add_executable(${target} ${name}_fuzzer.cc replay_main.cc ${F_SOURCES})
     set(replay_args)
   endif()
+  # replay_main.cc asks whether the target defines the weak
+  # LLVMFuzzerInitialize; in one unit with the target that is known, and
+  # GCC warns that the address is never null.
+  set_source_files_properties(replay_main.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(${target} PRIVATE ${F_LIBS})
   set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
