@@ -33,8 +33,10 @@ ROTSYNC_SANITIZER_HOOK const char* __ubsan_default_options() {
   return "halt_on_error=1:abort_on_error=1:print_stacktrace=1";
 }
 
+// libcares (c-ares, gRPC's DNS resolver): a 10-byte allocation it keeps
+// for the process's life, reported at exit by the client tests.
 ROTSYNC_SANITIZER_HOOK const char* __lsan_default_suppressions() {
-  return "";
+  return "leak:libcares.so\n";
 }
 #endif
 

@@ -183,7 +183,10 @@ TEST_F(RoomTest, TurnsAtMostMaxSpeedPerTickAndArrives) {
     const Frame& f = tick();
     ASSERT_EQ(f.objects.count("a"), 1u) << k;
     const Quat q = f.objects.at("a");
-    ASSERT_LE(angle_between(previous, q), step * (1 + 1e-6) + 1e-7) << k;
+    // Frames carry float orientations: each is within about 1.2e-7 rad of
+    // the exact one, so two consecutive ones may differ by 2.4e-7 more
+    // than the step (a clang build rounds some that way).
+    ASSERT_LE(angle_between(previous, q), step * (1 + 1e-6) + 3e-7) << k;
     reference = math::rotate_towards(reference, goal, step);
     ASSERT_LT(angle_between(q, reference), 1e-6) << k;
     previous = q;
