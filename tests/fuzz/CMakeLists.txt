@@ -41,9 +41,9 @@ function(rotsync_fuzz_target name)
   set_tests_properties(fuzz.seeds.${name} PROPERTIES FIXTURES_REQUIRED rotsync_fuzz_seeds)
 endfunction()
 
-rotsync_fuzz_target(token LIBS rotsync::auth)
-rotsync_fuzz_target(request LIBS rotsync::codec rotsync::auth)
-rotsync_fuzz_target(settings LIBS rotsyncd_config)
+rotsync_fuzz_target(token LIBS rotsync::auth rotsync::text)
+rotsync_fuzz_target(request LIBS rotsync::codec rotsync::auth rotsync::text)
+rotsync_fuzz_target(settings LIBS rotsyncd_config rotsync::text)
 # The harness's reader is compiled in alone: rotsync_load would bring gRPC.
 rotsync_fuzz_target(frame SOURCES ${PROJECT_SOURCE_DIR}/load/frame_wire.cc LIBS rotsync::proto)
 
