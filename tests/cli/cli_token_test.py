@@ -317,11 +317,19 @@ class MintInspectTest(CliCase):
 
     def test_inspect_reads_stdin_and_the_environment(self):
         token = self.mint(self.key, "--sub", "a", "--ttl", "1m")
-        from_arg = self.inspect(token)
-        self.assertEqual(json.loads(self.ok("token", "inspect", "-",
-                                            stdin=token + "\n")), from_arg)
-        self.assertEqual(json.loads(self.ok("token", "inspect",
-                                            env={"ROTSYNC_TOKEN": token})), from_arg)
+
+        # expires_in_s is read from the clock at each call, so it may drop by
+        # a second between the three; everything else must be identical.
+        def timeless(doc):
+            self.assertGreaterEqual(doc["expires_in_s"], 0)
+            self.assertLessEqual(doc["expires_in_s"], 60)
+            return {k: v for k, v in doc.items() if k != "expires_in_s"}
+
+        from_arg = timeless(self.inspect(token))
+        self.assertEqual(timeless(json.loads(self.ok(
+            "token", "inspect", "-", stdin=token + "\n"))), from_arg)
+        self.assertEqual(timeless(json.loads(self.ok(
+            "token", "inspect", env={"ROTSYNC_TOKEN": token}))), from_arg)
 
     def test_inspect_does_not_verify(self):
         now = int(time.time())
