@@ -64,5 +64,5 @@ rotsync_warnings(rotsync_cli_token)
 
 add_executable(rotsync main.cc)
 target_link_libraries(rotsync PRIVATE rotsync_cli_math rotsync_cli_rpc
-  rotsync_cli_token)
+  rotsync_cli_token absl::synchronization)
 rotsync_warnings(rotsync)

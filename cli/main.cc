@@ -3,6 +3,7 @@
 // cli/token_commands.h for the token subcommands.
 #include <iostream>
 
+#include <absl/synchronization/mutex.h>
 #include <CLI/CLI.hpp>
 
 #include "cli/math_commands.h"
@@ -11,6 +12,11 @@
 #include "cli/token_commands.h"
 
 int main(int argc, char** argv) {
+  // Debian's Abseil is built without NDEBUG, so absl::Mutex (which gRPC
+  // uses for all its locks) records every lock order in a deadlock
+  // graph: 5-7% of a process's CPU in the load runs (docs/BENCHMARKS.md).
+  // Off before any thread starts.
+  absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
   CLI::App app("rotsync: network rotation-interpolation service tools",
                "rotsync");
   app.require_subcommand(1);

@@ -36,5 +36,5 @@ target_link_libraries(rotsync_load
 rotsync_warnings(rotsync_load)
 
 add_executable(rotsync-load main.cc)
-target_link_libraries(rotsync-load PRIVATE rotsync_load)
+target_link_libraries(rotsync-load PRIVATE rotsync_load absl::synchronization)
 rotsync_warnings(rotsync-load)

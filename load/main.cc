@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iostream>
 
+#include <absl/synchronization/mutex.h>
 #include <CLI/CLI.hpp>
 
 #include "load/html_report.h"
@@ -97,6 +98,11 @@ int sweep_main(const rotsync::load::LoadOptions& options) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Debian's Abseil is built without NDEBUG, so absl::Mutex (which gRPC
+  // uses for all its locks) records every lock order in a deadlock
+  // graph: 5-7% of a process's CPU in the load runs (docs/BENCHMARKS.md).
+  // Off before any thread starts.
+  absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
   rotsync::load::LoadOptions options;
   CLI::App app("rotsync-load: drives a rotsyncd like a game does and reports what players feel",
                "rotsync-load");

@@ -159,6 +159,7 @@ mint flooder.token flooder
 # call there, and these parts measure credentials, not limits.
 raised=(--limit-rpcs-per-s 100000000 --limit-rpc-burst 100000000
         --limit-targets-per-s 100000000 --limit-target-burst 100000000
+        --limit-updates-per-s 1000000000 --limit-update-burst 1000000000
         --limit-streams 100000 --limit-rooms 100000)
 auth=(--auth-keys "$creds/keys.jwks")
 tls_server=(--tls-cert "$creds/server.pem" --tls-key "$creds/server.key")

@@ -50,11 +50,16 @@ using MacCtxPtr = std::unique_ptr<EVP_MAC_CTX, MacCtxDeleter>;
 
 std::optional<Sha256Digest> sha256(std::string_view data) {
   EVP_MD* md = sha256_md();
-  if (md == nullptr) return failed(std::nullopt);
+  // One context per thread, reused: EVP_Digest would allocate, set up and
+  // free one per call, which is most of the cost of hashing a token (every
+  // authenticated call hashes one; docs/BENCHMARKS.md).
+  thread_local const MdCtxPtr ctx(EVP_MD_CTX_new());
+  if (md == nullptr || ctx == nullptr) return failed(std::nullopt);
   Sha256Digest out;
   unsigned int len = 0;
-  if (EVP_Digest(data.data(), data.size(), out.data(), &len, md, nullptr) != 1 ||
-      len != out.size()) {
+  if (EVP_DigestInit_ex2(ctx.get(), md, nullptr) != 1 ||
+      EVP_DigestUpdate(ctx.get(), data.data(), data.size()) != 1 ||
+      EVP_DigestFinal_ex(ctx.get(), out.data(), &len) != 1 || len != out.size()) {
     return failed(std::nullopt);
   }
   return out;

@@ -100,11 +100,15 @@ struct ServerConfig {
 
   // Per-client limits, per principal (a token's subject, a certificate's
   // name, or all anonymous callers together): token buckets of calls and of
-  // targets (refill per second, burst), open streams, rooms created.
+  // targets (refill per second, burst), of object updates written to the
+  // principal's streams (refill per second, burst), open streams, rooms
+  // created.
   double limit_rpcs_per_s = 1000;
   std::uint32_t limit_rpc_burst = 2000;
   double limit_targets_per_s = 200'000;
   std::uint32_t limit_target_burst = 200'000;
+  double limit_updates_per_s = 1'000'000;
+  std::uint32_t limit_update_burst = 1'000'000;
   std::uint32_t limit_streams = 100;
   std::uint32_t limit_rooms = 100;
   // A stream held back by its target limit this long without a break ends

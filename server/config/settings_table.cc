@@ -369,6 +369,17 @@ std::vector<Setting> make_table() {
   add(whole({"limit-target-burst", "Per-client limits", "N",
              "Targets a principal may set at once: the size of that bucket.", "100000"},
             &C::limit_target_burst, 1, 1'000'000'000));
+  add(real({"limit-updates-per-s", "Per-client limits", "RATE",
+            "Object updates the server may write to a principal's streams per second, "
+            "sustained (each object entry of a frame, snapshot or catch-up counts one). A "
+            "stream over it is sent fewer frames, each coalescing what it missed.",
+            "200000"},
+           &C::limit_updates_per_s, 1, 1e9, "per second"));
+  add(whole({"limit-update-burst", "Per-client limits", "N",
+             "Object updates written to a principal's streams at once: the size of that "
+             "bucket (a frame larger than it waits for a full bucket).",
+             "500000"},
+            &C::limit_update_burst, 1, 1'000'000'000));
   add(whole({"limit-streams", "Per-client limits", "N", "Open streams per principal.", "50"},
             &C::limit_streams, 1, 1'000'000));
   add(whole({"limit-rooms", "Per-client limits", "N",

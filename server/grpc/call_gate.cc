@@ -19,6 +19,8 @@ limits::LimitConfig limit_config(const config::ServerConfig& c) {
   l.rpc_burst = c.limit_rpc_burst;
   l.targets_per_s = c.limit_targets_per_s;
   l.target_burst = c.limit_target_burst;
+  l.updates_per_s = c.limit_updates_per_s;
+  l.update_burst = c.limit_update_burst;
   l.max_streams = c.limit_streams;
   l.max_rooms = c.limit_rooms;
   return l;

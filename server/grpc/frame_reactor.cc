@@ -10,10 +10,10 @@ absl::Status in_message(const absl::Status& status, std::uint64_t index) {
 }
 
 absl::Status Subscription::begin(const std::shared_ptr<FrameStream>& stream,
-                                 const codec::SubscribeOptions& options) {
+                                 const codec::SubscribeOptions& options, const Caller& caller) {
   auto room = service_.subscription_room(options);
   if (!room.ok()) return room.status();
-  if (!room->streams->add(stream, options)) {
+  if (!room->streams->add(stream, options, caller.client)) {
     return absl::NotFoundError("room '" + options.room_id + "' was deleted");
   }
   room_ = std::move(*room);

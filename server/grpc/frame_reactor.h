@@ -30,10 +30,10 @@ class Subscription {
  public:
   explicit Subscription(RotsyncService& service) : service_(service) {}
 
-  // Registers `stream` for `options` (already parsed); errors are the
-  // RPC's status.
+  // Registers `stream` for `options` (already parsed), its frames charged
+  // to `caller`'s update budget; errors are the RPC's status.
   absl::Status begin(const std::shared_ptr<FrameStream>& stream,
-                     const codec::SubscribeOptions& options);
+                     const codec::SubscribeOptions& options, const Caller& caller);
   void end(const FrameStream* stream);
 
  private:

@@ -33,11 +33,18 @@ void FrameStream::start(core::Tick tick, const ::grpc::ByteBuffer& snapshot) {
   write(snapshot, FrameType::kSnapshot);
 }
 
-bool FrameStream::offer(core::Tick prev_tick, core::Tick tick, const ::grpc::ByteBuffer& frame) {
+bool FrameStream::offer(core::Tick prev_tick, core::Tick tick, const ::grpc::ByteBuffer& frame,
+                        Charge* charge) {
   std::optional<::grpc::ByteBuffer> now;
   {
     std::lock_guard lock(mu_);
     if (!queue_ || finish_status_) return false;
+    if (charge != nullptr && queue_->accepts(prev_tick, tick) &&
+        !charge->budget->take_updates(charge->entries, charge->now)) {
+      charge->refused = true;
+      queue_->hold_back();
+      return true;
+    }
     now = queue_->offer(prev_tick, tick, frame);
     if (now) {
       write_in_flight_ = true;
@@ -89,6 +96,11 @@ void FrameStream::on_write_done(bool ok) {
 std::uint64_t FrameStream::frames_dropped() const {
   std::lock_guard lock(mu_);
   return queue_ ? queue_->dropped() : 0;
+}
+
+std::uint64_t FrameStream::frames_held_back() const {
+  std::lock_guard lock(mu_);
+  return queue_ ? queue_->held_back() : 0;
 }
 
 std::uint64_t FrameStream::catch_ups() const {

@@ -20,6 +20,7 @@
 #include "server/core/tick_schedule.h"
 #include "server/grpc/call_lifecycle.h"
 #include "server/grpc/stream_queue.h"
+#include "server/limits/client_limits.h"
 
 namespace rotsync::metrics {
 class Metrics;
@@ -60,11 +61,22 @@ class FrameStream final : public CallLifecycle {
   Need need() const;
   // The first frame, covering everything through `tick`.
   void start(core::Tick tick, const ::grpc::ByteBuffer& snapshot);
+  // What a frame costs its stream's principal (RoomStreams' update budgets).
+  struct Charge {
+    limits::Client* budget;
+    std::size_t entries;  // updates to take (limits::Client::take_updates)
+    core::Nanos now;
+    bool refused = false;  // set by offer(): the budget could not pay
+  };
   // A tick's frame covering (prev_tick, tick] (stream_queue.h). Dropped, and
-  // the stream marked lagging, when the stream cannot take it. Returns
-  // true when the stream is lagging: the publisher must look at it (need())
-  // on the following ticks until it is caught up.
-  bool offer(core::Tick prev_tick, core::Tick tick, const ::grpc::ByteBuffer& frame);
+  // the stream marked lagging, when the stream cannot take it, or when
+  // `charge` is given and its budget cannot pay for a frame the stream
+  // would take (charged only then, under the stream's lock: a frame the
+  // stream drops anyway costs nothing). Returns true when the stream is
+  // lagging: the publisher must look at it (need()) on the following ticks
+  // until it is caught up.
+  bool offer(core::Tick prev_tick, core::Tick tick, const ::grpc::ByteBuffer& frame,
+             Charge* charge = nullptr);
   // The catch-up covering (need().since, tick]: a coalesced frame or,
   // when the room no longer remembers that far back, a snapshot.
   void offer_catch_up(core::Tick tick, const ::grpc::ByteBuffer& frame, FrameType type);
@@ -77,6 +89,7 @@ class FrameStream final : public CallLifecycle {
   // Counters, for tests and logs.
   std::uint64_t frames_dropped() const;
   std::uint64_t catch_ups() const;
+  std::uint64_t frames_held_back() const;  // by the update budget
 
  private:
   using Queue = StreamQueue<::grpc::ByteBuffer>;

@@ -1,9 +1,12 @@
 #include "server/grpc/room_streams.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <tuple>
 #include <utility>
+
+#include "server/metrics/metrics.h"
 
 namespace rotsync::grpc_service {
 namespace {
@@ -17,8 +20,13 @@ namespace {
 }  // namespace
 
 RoomStreams::RoomStreams(std::string room_id, codec::WallClock clock,
-                         core::Tick idle_frame_ticks)
-    : room_id_(std::move(room_id)), clock_(clock), idle_frame_ticks_(idle_frame_ticks) {}
+                         core::Tick idle_frame_ticks, const core::Clock* limits_clock,
+                         metrics::Metrics* metrics)
+    : room_id_(std::move(room_id)),
+      clock_(clock),
+      idle_frame_ticks_(idle_frame_ticks),
+      limits_clock_(limits_clock),
+      metrics_(metrics) {}
 
 core::Tick RoomStreams::idle_frame_ticks(std::uint32_t idle_ms, double tick_hz) {
   if (idle_ms == 0) return 0;
@@ -38,14 +46,17 @@ std::string RoomStreams::kind_key(const codec::SubscribeOptions& options) {
 }
 
 bool RoomStreams::add(std::shared_ptr<FrameStream> stream,
-                      const codec::SubscribeOptions& options) {
+                      const codec::SubscribeOptions& options,
+                      std::shared_ptr<limits::Client> budget) {
+  // A budget needs a clock to be charged at: a wiring error, not input.
+  assert(budget == nullptr || limits_clock_ != nullptr);
   std::lock_guard lock(mu_);
   if (closed_) return false;
   std::string key = kind_key(options);
   auto& kind = kinds_[key];
   if (!kind) kind = std::make_shared<Kind>(std::move(key), room_id_, options, clock_);
-  kind->streams.push_back(stream);
-  Subscriber s{std::move(stream), kind};
+  kind->streams.push_back({stream, budget});
+  Subscriber s{std::move(stream), kind, std::move(budget)};
   if (idle_frame_ticks_ > 0) {
     if (beats_.empty()) beats_.resize(idle_frame_ticks_);
     beats_[subscribed_ % idle_frame_ticks_].push_back(s);
@@ -76,7 +87,7 @@ void RoomStreams::remove(const FrameStream* stream) {
   if (it == subscribers_.end()) return;
   const auto of_subscriber = [](const Subscriber& s) { return s.stream.get(); };
   Kind& kind = *it->kind;
-  erase_stream(kind.streams, stream, [](const auto& p) { return p.get(); });
+  erase_stream(kind.streams, stream, [](const Kind::Member& m) { return m.stream.get(); });
   if (kind.streams.empty()) kinds_.erase(kind.key);
   erase_stream(fresh_, stream, of_subscriber);
   for (auto& bucket : beats_) erase_stream(bucket, stream, of_subscriber);
@@ -139,7 +150,8 @@ void RoomStreams::FanOut::end() {
     k->encoder.end();
     k->frame = to_byte_buffer(k->encoder.bytes());
     k->frame_tick = k->encoder.tick();
-    k->frame_empty = k->encoder.object_count() == 0 && k->encoder.removed_count() == 0;
+    k->frame_entries = k->encoder.object_count() + k->encoder.removed_count();
+    k->frame_empty = k->frame_entries == 0;
     k->frame_prev_tick = k->last_change_tick;
     if (!k->frame_empty) k->last_change_tick = k->encoder.tick();
   }
@@ -200,6 +212,15 @@ void RoomStreams::after_tick(const core::Room& room) {
       continue;
     }
     const bool snapshot = need.what == FrameStream::Need::What::kSnapshot;
+    // Paid before it is built, at the most it can hold; a stream that
+    // cannot pay is looked at again next tick.
+    const std::size_t most = s.kind->filter_size == 0
+                                 ? room.object_count()
+                                 : std::min(s.kind->filter_size, room.object_count());
+    if (!charge(s, most)) {
+      watch_.push_back(std::move(s));
+      continue;
+    }
     const core::Tick from = snapshot ? 0 : need.since;
     auto it = std::find_if(built.begin(), built.end(), [&](const Built& b) {
       return b.kind == s.kind.get() && b.snapshot == snapshot && b.since == from;
@@ -218,10 +239,27 @@ void RoomStreams::after_tick(const core::Room& room) {
   }
 }
 
+bool RoomStreams::charge(const Subscriber& s, std::size_t n) {
+  if (s.budget == nullptr || n == 0) return true;
+  if (s.budget->take_updates(n, limits_clock_->now())) return true;
+  if (metrics_) metrics_->rate_limited(limits::limit_label(limits::Limit::kUpdates));
+  return false;
+}
+
 void RoomStreams::offer(const Subscriber& s) {
   const Kind& kind = *s.kind;
   if (kind.frame_tick != tick_) return;  // kind new since sink()
-  if (s.stream->offer(kind.frame_prev_tick, tick_, kind.frame)) watch_.push_back(s);
+  bool lagging = false;
+  if (s.budget == nullptr || kind.frame_entries == 0) {
+    lagging = s.stream->offer(kind.frame_prev_tick, tick_, kind.frame);
+  } else {
+    FrameStream::Charge charge{s.budget.get(), kind.frame_entries, limits_clock_->now()};
+    lagging = s.stream->offer(kind.frame_prev_tick, tick_, kind.frame, &charge);
+    if (charge.refused && metrics_) {
+      metrics_->rate_limited(limits::limit_label(limits::Limit::kUpdates));
+    }
+  }
+  if (lagging) watch_.push_back(s);
 }
 
 void RoomStreams::publish() {
@@ -246,7 +284,7 @@ void RoomStreams::publish() {
     sending_.clear();
     {
       std::lock_guard lock(mu_);
-      for (const auto& stream : kind->streams) sending_.push_back({stream, kind});
+      for (const Kind::Member& m : kind->streams) sending_.push_back({m.stream, kind, m.budget});
     }
     for (const Subscriber& s : sending_) offer(s);
   }

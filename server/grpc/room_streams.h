@@ -24,6 +24,18 @@
 // each kind whose frame has changes; the streams whose heartbeat is due;
 // new streams (snapshots); lagging ones (catch-ups).
 //
+// Update budgets: a stream may be added with its principal's limits
+// (limits::Client::take_updates, --limit-updates-per-s). Every frame
+// offered to it is charged its object entries (objects and removed ids)
+// first; a frame the budget cannot pay is not sent, and the stream lags
+// as if it were slow: it is sent one catch-up (COALESCED) frame with what
+// it missed once the budget pays for one. A snapshot or catch-up is
+// charged, before it is built, the most objects it may hold (the room's
+// object count, or the subscription's filter if smaller), so that a
+// stream over its budget costs no encoding until it can be sent. Frames
+// held back are counted in rotsync_rate_limited_total{limit="updates"}
+// (one per frame). An empty frame (a heartbeat) is free.
+//
 // Thread-safety: add(), remove(), close() and finish_all() from any thread;
 // sink(), after_tick() and publish() from the tick thread only (which the
 // RoomHub's lock and TickDriver guarantee).
@@ -41,23 +53,35 @@
 
 #include "server/codec/frame_encoder.h"
 #include "server/codec/model_codec.h"
+#include "server/core/clock.h"
 #include "server/grpc/frame_stream.h"
+#include "server/limits/client_limits.h"
 #include "server/runtime/room_registry.h"
+
+namespace rotsync::metrics {
+class Metrics;
+}
 
 namespace rotsync::grpc_service {
 
 class RoomStreams final : public runtime::RoomPublisher {
  public:
-  RoomStreams(std::string room_id, codec::WallClock clock, core::Tick idle_frame_ticks = 0);
+  // `limits_clock`: the time the update budgets are charged at (the call
+  // gate's clock); it and `metrics` may be null only when no stream is
+  // added with a budget.
+  RoomStreams(std::string room_id, codec::WallClock clock, core::Tick idle_frame_ticks = 0,
+              const core::Clock* limits_clock = nullptr, metrics::Metrics* metrics = nullptr);
   ~RoomStreams() override;
 
   // The heartbeat interval in ticks of a room ticking at `tick_hz` for an
   // idle interval of `idle_ms` milliseconds, rounded up: 0 for 0 (every tick).
   static core::Tick idle_frame_ticks(std::uint32_t idle_ms, double tick_hz);
 
-  // Subscribes `stream` with `options` (room_id already checked). False
-  // when the room was closed (deleted): the caller answers NOT_FOUND.
-  bool add(std::shared_ptr<FrameStream> stream, const codec::SubscribeOptions& options);
+  // Subscribes `stream` with `options` (room_id already checked), its
+  // frames charged to `budget` (null: not limited). False when the room was
+  // closed (deleted): the caller answers NOT_FOUND.
+  bool add(std::shared_ptr<FrameStream> stream, const codec::SubscribeOptions& options,
+           std::shared_ptr<limits::Client> budget = nullptr);
   void remove(const FrameStream* stream);
   std::size_t subscriber_count() const override;
 
@@ -77,22 +101,30 @@ class RoomStreams final : public runtime::RoomPublisher {
     Kind(std::string key_in, std::string room_id, const codec::SubscribeOptions& options,
          codec::WallClock clock)
         : key(std::move(key_in)),
-          encoder(std::move(room_id), options.object_ids, options.euler, clock) {}
+          encoder(std::move(room_id), options.object_ids, options.euler, clock),
+          filter_size(options.object_ids.size()) {}
     const std::string key;
     codec::FrameEncoder encoder;  // tick thread only
+    const std::size_t filter_size;  // 0: every object
     // Tick thread only: the last tick's frame, its tick, whether it is
     // empty, and the tick it covers changes after: the kind's last tick
     // with a change before it (so streams that skipped empty ticks chain).
     ::grpc::ByteBuffer frame;
     std::optional<core::Tick> frame_tick;
     bool frame_empty = false;
+    std::size_t frame_entries = 0;  // objects and removed ids
     core::Tick frame_prev_tick = 0;
     core::Tick last_change_tick = 0;
-    std::vector<std::shared_ptr<FrameStream>> streams;  // guarded by mu_
+    struct Member {
+      std::shared_ptr<FrameStream> stream;
+      std::shared_ptr<limits::Client> budget;  // null: not limited
+    };
+    std::vector<Member> streams;  // guarded by mu_
   };
   struct Subscriber {
     std::shared_ptr<FrameStream> stream;
     std::shared_ptr<Kind> kind;
+    std::shared_ptr<limits::Client> budget;  // null: not limited
   };
   // Reports one frame to every kind of this tick.
   class FanOut final : public core::FrameSink {
@@ -116,10 +148,14 @@ class RoomStreams final : public runtime::RoomPublisher {
   // Offers this tick's frame of s.kind to s.stream; a stream that lags is
   // remembered in watch_.
   void offer(const Subscriber& s);
+  // Charges s's budget n updates; false (counted) when it cannot pay.
+  bool charge(const Subscriber& s, std::size_t n);
 
   const std::string room_id_;
   const codec::WallClock clock_;
   const core::Tick idle_frame_ticks_;
+  const core::Clock* const limits_clock_;
+  metrics::Metrics* const metrics_;
 
   mutable std::mutex mu_;
   bool closed_ = false;                                            // guarded by mu_

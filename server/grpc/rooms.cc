@@ -6,8 +6,12 @@
 namespace rotsync::grpc_service {
 
 Rooms::Rooms(runtime::RoomRegistry& registry, const config::ServerConfig& config,
-             const core::Clock& clock, codec::WallClock wall_clock)
-    : registry_(registry), config_(config), clock_(clock), wall_clock_(wall_clock) {}
+             const core::Clock& clock, codec::WallClock wall_clock, metrics::Metrics* metrics)
+    : registry_(registry),
+      config_(config),
+      clock_(clock),
+      wall_clock_(wall_clock),
+      metrics_(metrics) {}
 
 absl::StatusOr<Rooms::Room> Rooms::create(const std::string& id, double tick_hz,
                                           std::shared_ptr<void> claim) {
@@ -16,7 +20,8 @@ absl::StatusOr<Rooms::Room> Rooms::create(const std::string& id, double tick_hz,
   limits.max_pending_commands = config_.max_pending_commands;
   limits.max_pending_per_source = config_.max_pending_commands_per_principal;
   auto streams = std::make_shared<RoomStreams>(
-      id, wall_clock_, RoomStreams::idle_frame_ticks(config_.idle_frame_interval_ms, tick_hz));
+      id, wall_clock_, RoomStreams::idle_frame_ticks(config_.idle_frame_interval_ms, tick_hz),
+      &clock_, metrics_);
   std::unique_lock lock(mu_);
   // The room's tick clock starts now; its creation time on the wire is the
   // same instant on the wall clock.

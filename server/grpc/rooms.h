@@ -38,9 +38,9 @@ class Rooms {
     std::shared_ptr<RoomStreams> streams;
   };
 
-  // All outlive the Rooms.
+  // All outlive the Rooms; `metrics` may be null.
   Rooms(runtime::RoomRegistry& registry, const config::ServerConfig& config,
-        const core::Clock& clock, codec::WallClock wall_clock);
+        const core::Clock& clock, codec::WallClock wall_clock, metrics::Metrics* metrics);
 
   // A room ticking at `tick_hz` (already validated) from now, with the
   // config's limits. ALREADY_EXISTS, RESOURCE_EXHAUSTED (--max-rooms).
@@ -63,6 +63,7 @@ class Rooms {
   const config::ServerConfig& config_;
   const core::Clock& clock_;
   const codec::WallClock wall_clock_;
+  metrics::Metrics* const metrics_;  // may be null
 
   mutable std::shared_mutex mu_;
   absl::flat_hash_map<std::string, Entry> rooms_;  // guarded by mu_

@@ -43,7 +43,7 @@ std::optional<std::string_view> room_of(const v1::ListRoomsRequest&) { return st
 RotsyncService::RotsyncService(ServiceDeps deps)
     : deps_(std::move(deps)),
       gate_({deps_.config, deps_.tokens, deps_.clock, deps_.wall_clock, deps_.metrics}),
-      rooms_(deps_.rooms, deps_.config, deps_.clock, deps_.wall_clock) {}
+      rooms_(deps_.rooms, deps_.config, deps_.clock, deps_.wall_clock, deps_.metrics) {}
 
 RotsyncService::~RotsyncService() = default;
 

@@ -61,6 +61,19 @@ class StreamQueue {
     return offer(frame.prev_tick, frame.tick, frame.payload);
   }
 
+  // Whether offer(prev_tick, tick, ...) would take the frame now.
+  bool accepts(core::Tick prev_tick, core::Tick tick) const noexcept {
+    return tick > covered_through_ && !lagging_ && prev_tick <= covered_through_ &&
+           queued_.size() < max_queued_;
+  }
+  // A frame the stream would take is held back by its owner (a budget):
+  // not sent, and the stream lags as if it had been dropped; the catch-up
+  // covers it.
+  void hold_back() noexcept {
+    lagging_ = true;
+    ++held_back_;
+  }
+
   // The lagging stream's catch-up, covering (covered_through(), frame.tick].
   // Precondition: needs_catch_up() and frame.prev_tick == covered_through().
   std::optional<Payload> offer_catch_up(Frame frame) {
@@ -88,6 +101,7 @@ class StreamQueue {
   std::size_t queued() const noexcept { return queued_.size(); }
   std::uint64_t dropped() const noexcept { return dropped_; }
   std::uint64_t coalesced() const noexcept { return coalesced_; }
+  std::uint64_t held_back() const noexcept { return held_back_; }
 
  private:
   std::optional<Payload> push(const Payload& payload) {
@@ -106,6 +120,7 @@ class StreamQueue {
   std::deque<Payload> queued_;
   std::uint64_t dropped_ = 0;
   std::uint64_t coalesced_ = 0;
+  std::uint64_t held_back_ = 0;
 };
 
 }  // namespace rotsync::grpc_service

@@ -26,7 +26,7 @@ class SubscribeReactor final : public FrameReactor<::grpc::ServerWriteReactor<::
     if (auto s = service_.gate().authorize_room(caller_.caller(), options->room_id); !s.ok()) {
       return s;
     }
-    return subscription_.begin(stream_, *options);
+    return subscription_.begin(stream_, *options, caller_.caller());
   }
 };
 

@@ -59,7 +59,9 @@ class SyncReactor final
       if (auto s = service_.gate().authorize_room(caller_.caller(), options->room_id); !s.ok()) {
         return fail(s);
       }
-      if (auto s = subscription_.begin(stream_, *options); !s.ok()) return fail(s);
+      if (auto s = subscription_.begin(stream_, *options, caller_.caller()); !s.ok()) {
+        return fail(s);
+      }
       room_id_ = options->room_id;
       return read_next();
     }

@@ -48,6 +48,8 @@ std::string_view limit_label(Limit limit) {
       return "streams";
     case Limit::kRooms:
       return "rooms";
+    case Limit::kUpdates:
+      return "updates";
   }
   return "unknown";
 }
@@ -58,7 +60,9 @@ Client::Client(std::string key, const LimitConfig& config, core::Nanos now)
       max_streams_(config.max_streams),
       max_rooms_(config.max_rooms),
       rpcs_(config.rpcs_per_s, config.rpc_burst, now),
-      targets_(config.targets_per_s, config.target_burst, now) {}
+      targets_(config.targets_per_s, config.target_burst, now),
+      updates_(config.updates_per_s, config.update_burst, now),
+      update_burst_(config.update_burst) {}
 
 bool Client::take_rpc(core::Nanos now) {
   std::lock_guard lock(mu_);
@@ -72,6 +76,13 @@ Client::TargetGrant Client::take_targets(std::size_t n, core::Nanos now) {
   // Under the same lock as the failed take, so retry_at is exact for the
   // level that refused it.
   return {false, targets_.available_at(tokens, now)};
+}
+
+bool Client::take_updates(std::size_t n, core::Nanos now) {
+  if (n == 0) return true;
+  const double tokens = std::min(static_cast<double>(n), update_burst_);
+  std::lock_guard lock(mu_);
+  return updates_.try_take(tokens, now);
 }
 
 bool Client::open_stream() { return increment_below(streams_, max_streams_); }
@@ -88,12 +99,12 @@ bool Client::idle(core::Nanos now) const {
   if (streams_.load(std::memory_order_relaxed) != 0) return false;
   if (rooms_.load(std::memory_order_relaxed) != 0) return false;
   std::lock_guard lock(mu_);
-  return rpcs_.full(now) && targets_.full(now);
+  return rpcs_.full(now) && targets_.full(now) && updates_.full(now);
 }
 
 core::Nanos Client::latest() const {
   std::lock_guard lock(mu_);
-  return std::max(rpcs_.latest(), targets_.latest());
+  return std::max({rpcs_.latest(), targets_.latest(), updates_.latest()});
 }
 
 ClientRegistry::ClientRegistry(LimitConfig config) : config_(config) {}

@@ -8,6 +8,11 @@
 //     rpcs_per_s tokens per second, rpc_burst at most;
 //   - a bucket of targets: one token per target set (however it is sent),
 //     targets_per_s per second, target_burst at most;
+//   - a bucket of updates: one token per object entry the server writes to
+//     the principal's streams (frames, snapshots, catch-ups), updates_per_s
+//     per second, update_burst at most. Fan-out is the costliest thing a
+//     client can ask for (streams x objects x tick rate), so it is bounded
+//     like the rest: a stream over it is sent fewer, coalesced frames;
 //   - a count of open streams, at most max_streams;
 //   - a count of rooms it created and has not deleted, at most max_rooms.
 // The buckets refill on the monotonic time the caller passes in (core::Nanos,
@@ -40,14 +45,16 @@ struct LimitConfig {
   double rpc_burst = 2000;
   double targets_per_s = 200000;
   double target_burst = 200000;
+  double updates_per_s = 1000000;
+  double update_burst = 1000000;
   std::uint32_t max_streams = 100;   // open streams at once
   std::uint32_t max_rooms = 100;     // rooms created and not yet deleted
 };
 
 // Which limit refused a call.
-enum class Limit { kRpcs, kTargets, kStreams, kRooms };
+enum class Limit { kRpcs, kTargets, kStreams, kRooms, kUpdates };
 
-// "rpcs", "targets", "streams", "rooms": a metric label.
+// "rpcs", "targets", "streams", "rooms", "updates": a metric label.
 std::string_view limit_label(Limit limit);
 
 // The limits of one principal. Thread-safe: every member may be called from
@@ -55,7 +62,7 @@ std::string_view limit_label(Limit limit);
 // integer operations; the stream and room counts are atomics.
 class Client {
  public:
-  // Normally made by ClientRegistry::get. Both buckets start full at `now`.
+  // Normally made by ClientRegistry::get. Every bucket starts full at `now`.
   Client(std::string key, const LimitConfig& config, core::Nanos now);
   Client(const Client&) = delete;
   Client& operator=(const Client&) = delete;
@@ -79,6 +86,12 @@ class Client {
   // Takes n target tokens (n = 0 is always granted), all or none.
   TargetGrant take_targets(std::size_t n, core::Nanos now);
 
+  // Takes the tokens of a frame of n object entries for one of the
+  // principal's streams: min(n, update_burst), so that a frame larger than
+  // the burst passes once the bucket is full (and empties it) rather than
+  // never. All or none; n = 0 is always granted.
+  bool take_updates(std::size_t n, core::Nanos now);
+
   // Counts a stream as open; false at max_streams (nothing counted).
   bool open_stream();
   // Precondition: a stream this principal opened (open_stream() returned
@@ -95,9 +108,9 @@ class Client {
  private:
   friend class ClientRegistry;
 
-  // Nothing open, nothing counted, both buckets full at `now`.
+  // Nothing open, nothing counted, every bucket full at `now`.
   bool idle(core::Nanos now) const;
-  // The latest time either bucket has seen.
+  // The latest time any bucket has seen.
   core::Nanos latest() const;
 
   const std::uint64_t id_;
@@ -108,6 +121,8 @@ class Client {
   mutable std::mutex mu_;
   TokenBucket rpcs_;     // guarded by mu_
   TokenBucket targets_;  // guarded by mu_
+  TokenBucket updates_;  // guarded by mu_
+  const double update_burst_;
 
   std::atomic<std::uint32_t> streams_{0};
   std::atomic<std::uint32_t> rooms_{0};
@@ -136,7 +151,7 @@ class ClientRegistry {
   std::shared_ptr<Client> get(std::string_view key, core::Nanos now);
 
   // Forgets the Clients that nobody but the registry holds, with no open
-  // streams, no rooms, and both buckets full at `now`: a later get() for
+  // streams, no rooms, and every bucket full at `now`: a later get() for
   // their key makes a new Client (new id) in the same state, so forgetting
   // changes nothing a client could observe. One subtlety, with times out of
   // order: the new Client starts full at the latest time the registry has

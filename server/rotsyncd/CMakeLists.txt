@@ -46,6 +46,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
   rotsync_warnings(rotsyncd_security)
   add_executable(rotsyncd main.cc demo_room.cc)
   target_link_libraries(rotsyncd PRIVATE rotsyncd_config rotsyncd_logging rotsyncd_security
-    rotsync::grpc_service rotsync::metrics gRPC::grpc++_reflection nlohmann_json::nlohmann_json)
+    rotsync::grpc_service rotsync::metrics gRPC::grpc++_reflection nlohmann_json::nlohmann_json
+    absl::synchronization)
   rotsync_warnings(rotsyncd)
 endif()

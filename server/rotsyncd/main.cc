@@ -26,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include <absl/synchronization/mutex.h>
 #include <google/protobuf/stubs/logging.h>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
@@ -275,6 +276,11 @@ int serve(const rotsync::config::ServerConfig& config, const sigset_t& signals) 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Debian's Abseil is built without NDEBUG, so absl::Mutex (which gRPC
+  // uses for all its locks) records every lock order in a deadlock
+  // graph: 5-7% of the server's CPU in the load runs (docs/BENCHMARKS.md).
+  // Off before any thread starts.
+  absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
   // Before any thread starts (gRPC's, the tick thread), so that every thread
   // inherits the mask and the signals reach only sigwait() in serve().
   sigset_t stop_signals;

@@ -13,6 +13,9 @@ every bucket starts full at the principal's first call.
   (and takes at least (sent - burst) / rate); a message over the burst ends
   the stream naming it; a stream held back longer than
   --limit-stream-throttle ends (PushTargets and Sync).
+* Updates (--limit-updates-per-s): a principal's streams are sent no more
+  than its budget, as coalesced catch-ups, and lose nothing; another
+  principal's stream of the same room gets every tick.
 * Streams (--limit-streams), rooms (--limit-rooms), a room's queue
   (--max-pending-commands, --max-pending-commands-per-principal).
 * Fairness: a flooding principal (its own process) is limited while
@@ -36,8 +39,8 @@ import unittest
 
 import grpc
 
-from rotsyncd import (FrameReader, Rotsyncd, ServerTestCase, axis_angle_quat, metric, pb,
-                      pb_grpc, q, qt, wait_for)
+from rotsyncd import (FrameReader, Rotsyncd, ServerTestCase, angle_between, axis_angle_quat,
+                      metric, pb, pb_grpc, q, qt, wait_for)
 from tokens import Ed25519Key, mint, write_jwks
 
 OK = grpc.StatusCode.OK
@@ -612,8 +615,9 @@ def flood(address, token, room_id, object_ids, seconds):
     lock = threading.Lock()
 
     def count(kind, code):
+        name = code if isinstance(code, str) else code.name
         with lock:
-            counts[kind][code.name] = counts[kind].get(code.name, 0) + 1
+            counts[kind][name] = counts[kind].get(name, 0) + 1
 
     def unary(k):
         i = 0
@@ -638,7 +642,12 @@ def flood(address, token, room_id, object_ids, seconds):
             # Held back, a stream's buffered messages (its flow-control
             # window) outlast the flood: cut it at the end.
             left = stop - time.monotonic() + 0.5
-            count("push", call(stub.PushTargets, messages(), timeout=left)[0])
+            code, details = call(stub.PushTargets, messages(), timeout=left)
+            # A start refused by the call rate was not started (not
+            # charged): told apart, so that the test's bound on calls
+            # started counts only the ones that were.
+            rate = code == EXHAUSTED and "--limit-rpcs-per-s" in str(details)
+            count("push", "RESOURCE_EXHAUSTED (call rate)" if rate else code)
 
     streams = []
 
@@ -662,6 +671,69 @@ def flood(address, token, room_id, object_ids, seconds):
     for s in streams:
         s.cancel()
     print(json.dumps(counts), flush=True)
+
+
+class UpdateBudgetTest(AuthServerTestCase):
+    """--limit-updates-per-s: what the server writes to one principal's
+    streams. A's three streams of a room of 4 turning objects would take
+    720 updates/s (3 x 4 x 60); its budget is 300/s. B's one stream (240/s)
+    is within its own budget, at the same time."""
+    RATE = 300
+    FLAGS = ("--limit-updates-per-s", str(RATE), "--limit-update-burst", str(RATE))
+    WATCH_S = 2.0
+
+    def test_a_principal_over_its_budget_gets_coalesced_frames_another_every_tick(self):
+        rid = self.room(tick_hz=60.0)
+        ids = [self.obj(rid, f"o{i}", speed=0.3) for i in range(4)]
+        # About 10 s of turning: longer than the test watches.
+        self.stub.BatchSetTargets(pb.BatchSetTargetsRequest(
+            room_id=rid, targets=targets(ids, axis_angle_quat((0, 1, 0), 3.0), snap=False)))
+        a = self.client(self.unique("a"), role="spectator", rooms=[rid])
+        b = self.client(self.unique("b"), role="spectator", rooms=[rid])
+        before = self.limited("updates")
+        missed_before = self.missed_ticks(rid)
+
+        t_open = time.monotonic()
+        a_readers = [FrameReader(a.Subscribe(pb.SubscribeRequest(room_id=rid)))
+                     for _ in range(3)]
+        b_reader = FrameReader(b.Subscribe(pb.SubscribeRequest(room_id=rid)))
+        a_frames = [[] for _ in a_readers]
+        b_frames = []
+        t_end = time.monotonic() + self.WATCH_S
+        while time.monotonic() < t_end:
+            b_frames.append(b_reader.next(5))
+            for r, got in zip(a_readers, a_frames):
+                got.extend(drain(r))
+        t_last = time.monotonic()
+        for r, got in zip(a_readers, a_frames):
+            got.extend(drain(r))
+            self.assertTrue(got, "each of A's streams got frames")
+
+        # B: every tick, in order, never coalesced.
+        self.assertContiguous(b_frames[1:], self.missed_ticks(rid) - missed_before)
+        self.assertGreater(b_frames[-1].tick - b_frames[0].tick, 60)
+        # A: never more than its burst plus its rate since its first stream
+        # opened (a bound noise cannot break), though it asked for more than
+        # twice that; the streams lagged and were caught up.
+        sent = sum(len(f.objects) + len(f.removed_object_ids) for got in a_frames for f in got)
+        self.assertLessEqual(sent, self.RATE + self.RATE * (t_last - t_open))
+        kinds = [f.kind for got in a_frames for f in got]
+        self.assertIn(pb.FRAME_KIND_COALESCED, kinds)
+        self.assertGreater(self.limited("updates"), before)
+
+        # Nothing is lost: once the objects stop, each of A's streams ends
+        # up with every object's final orientation.
+        self.stub.BatchSetTargets(pb.BatchSetTargetsRequest(
+            room_id=rid, targets=targets(ids, X90, snap=True)))
+        for r in a_readers:
+            seen = {}
+            deadline = time.monotonic() + 5
+            while not all(oid in seen and angle_between(seen[oid], X90) < 1e-5 for oid in ids):
+                self.assertLess(time.monotonic(), deadline, f"A's stream lost the stop: {seen}")
+                for o in r.next(5).objects:
+                    seen[o.object_id] = qt(o.orientation)
+        for r in a_readers + [b_reader]:
+            r.call.cancel()
 
 
 class FairnessTest(AuthServerTestCase):
@@ -739,7 +811,7 @@ class FairnessTest(AuthServerTestCase):
         # Calls started: at most the burst plus the rate over the flood's
         # whole life (a bound noise cannot break).
         started = (counts["unary"].get("OK", 0) + counts["streams_opened"] +
-                   sum(counts["push"].values()))
+                   sum(n for k, n in counts["push"].items() if k != "RESOURCE_EXHAUSTED (call rate)"))
         self.assertLessEqual(started, 100 + 100 * t_flooded, counts)
         self.assertGreater(self.limited("rpcs"), before["rpcs"])
         self.assertGreater(self.limited("targets"), before["targets"])

@@ -118,6 +118,8 @@ TEST(ServerConfig, NewDefaults) {
   EXPECT_EQ(c.limit_rpc_burst, 2000u);
   EXPECT_EQ(c.limit_targets_per_s, 200'000);
   EXPECT_EQ(c.limit_target_burst, 200'000u);
+  EXPECT_EQ(c.limit_updates_per_s, 1'000'000);
+  EXPECT_EQ(c.limit_update_burst, 1'000'000u);
   EXPECT_EQ(c.limit_streams, 100u);
   EXPECT_EQ(c.limit_rooms, 100u);
   EXPECT_EQ(c.limit_stream_throttle, std::chrono::seconds(5));

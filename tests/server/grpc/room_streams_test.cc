@@ -18,6 +18,7 @@
 #include "server/core/room.h"
 #include "server/grpc/frame_stream.h"
 #include "server/grpc/room_streams.h"
+#include "server/limits/client_limits.h"
 
 namespace rotsync::grpc_service {
 namespace {
@@ -67,7 +68,9 @@ class RoomStreamsTest : public ::testing::Test {
  protected:
   static constexpr double kHz = 60;
 
-  RoomStreamsTest() : room("r", kHz, nanoseconds(0)), streams("r", codec::WallClock{0}) {
+  RoomStreamsTest()
+      : room("r", kHz, nanoseconds(0)),
+        streams("r", codec::WallClock{0}, 0, &limits_clock, nullptr) {
     for (const char* id : {"a", "b", "c"}) {
       core::ObjectSpec spec;
       spec.id = id;
@@ -81,18 +84,20 @@ class RoomStreamsTest : public ::testing::Test {
     now += room.period();
     if (!started) now = nanoseconds(0);
     started = true;
+    limits_clock.set(now);
     ASSERT_TRUE(room.tick_if_due(now, streams.sink()).has_value());
     streams.after_tick(room);
     streams.publish();
   }
 
   std::shared_ptr<FrameStream> subscribe(FakeWriter& w, std::vector<std::string> ids = {},
-                                         std::size_t max_queued = 2) {
+                                         std::size_t max_queued = 2,
+                                         std::shared_ptr<limits::Client> budget = nullptr) {
     auto s = std::make_shared<FrameStream>(&w, max_queued, nullptr);
     codec::SubscribeOptions o;
     o.room_id = "r";
     o.object_ids = std::move(ids);
-    EXPECT_TRUE(streams.add(s, o));
+    EXPECT_TRUE(streams.add(s, o, std::move(budget)));
     return s;
   }
 
@@ -103,6 +108,7 @@ class RoomStreamsTest : public ::testing::Test {
   }
 
   core::Room room;
+  core::SimulatedClock limits_clock;  // the update budgets' time: the ticks'
   RoomStreams streams;
   nanoseconds now{0};
   bool started = false;
@@ -355,6 +361,77 @@ TEST(RoomStreamsIdle, IdleStreamsBeatEveryIntervalInStaggeredTicks) {
   }
   for (int t = 0; t < 8; ++t) tick();
   EXPECT_EQ(w[0].frames.size(), before + 3 + 2) << "idle again: a beat every 4 ticks";
+}
+
+// A principal's update budget: 90 updates a second (1.5 a tick), a burst of
+// 3, against frames of 3 objects. Its stream is sent only what the budget
+// pays for, as coalesced catch-ups once it lags, and still ends with the
+// latest state; another principal's stream of the same room sees every tick.
+TEST_F(RoomStreamsTest, AStreamOverItsUpdateBudgetGetsFewerFramesAndTheLatestState) {
+  limits::LimitConfig lc;
+  lc.updates_per_s = 90;
+  lc.update_burst = 3;
+  auto budget = std::make_shared<limits::Client>("p", lc, nanoseconds(0));
+  FakeWriter limited, other;
+  auto l = subscribe(limited, {}, 2, budget);
+  auto o = subscribe(other);
+  tick();  // both snapshots; the limited one's takes the whole burst
+  turn_all(20);  // about 21 ticks of turning, then nothing changes
+  constexpr int kTicks = 60;
+  for (int i = 0; i < kTicks; ++i) {
+    limited.drain(*l);
+    other.drain(*o);
+    tick();
+  }
+  limited.drain(*l);
+  other.drain(*o);
+
+  ASSERT_EQ(other.frames.size(), kTicks + 1u);
+  std::size_t updates = 0;
+  for (const v1::Frame& f : limited.frames) {
+    updates += static_cast<std::size_t>(f.objects_size() + f.removed_object_ids_size());
+  }
+  // Never more than the burst and the refill over the run (1 s).
+  EXPECT_LE(updates, 3u + 90u);
+  EXPECT_GT(l->frames_held_back(), 0u);
+  EXPECT_GT(l->catch_ups(), 0u);
+  // Not starved either: about one frame in two while the objects turned.
+  EXPECT_GE(limited.frames.size(), 8u);
+  EXPECT_LT(limited.frames.size(), other.frames.size());
+  // Its last word on every object is the room's state.
+  std::map<std::string, v1::Quaternion> last;
+  for (const v1::Frame& f : limited.frames) {
+    for (const v1::ObjectState& s : f.objects()) last[s.object_id()] = s.orientation();
+  }
+  ASSERT_EQ(last.size(), 3u);
+  for (const auto& [id, q] : last) {
+    const auto info = room.get_object(id);
+    ASSERT_TRUE(info.ok());
+    EXPECT_FLOAT_EQ(q.y(), static_cast<float>(info->orientation.y)) << id;
+    EXPECT_FLOAT_EQ(q.w(), static_cast<float>(info->orientation.w)) << id;
+    EXPECT_TRUE(info->at_target) << id;
+  }
+}
+
+// A new stream's snapshot is paid before it is built: with the budget spent
+// it waits (nothing encoded for it) until the budget holds the room's 3
+// objects: 2 ticks later at 2 a tick.
+TEST_F(RoomStreamsTest, ASnapshotWaitsForItsBudget) {
+  limits::LimitConfig lc;
+  lc.updates_per_s = 120;
+  lc.update_burst = 3;
+  auto budget = std::make_shared<limits::Client>("p", lc, nanoseconds(0));
+  ASSERT_TRUE(budget->take_updates(3, nanoseconds(0)));
+  FakeWriter w;
+  auto s = subscribe(w, {}, 2, budget);
+  tick();  // at 0: nothing in the bucket
+  EXPECT_TRUE(w.frames.empty());
+  tick();  // 2
+  EXPECT_TRUE(w.frames.empty());
+  tick();  // 4
+  ASSERT_EQ(w.frames.size(), 1u);
+  EXPECT_EQ(w.frames[0].kind(), v1::FRAME_KIND_SNAPSHOT);
+  EXPECT_EQ(w.frames[0].objects_size(), 3);
 }
 
 }  // namespace

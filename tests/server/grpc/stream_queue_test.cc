@@ -47,6 +47,35 @@ TEST(StreamQueue, SlowStreamIsBoundedThenCaughtUpWithOneFrame) {
   EXPECT_EQ(q.write_done(), 100u);
 }
 
+// A frame held back (by a budget) is one the queue would have taken: the
+// stream lags, catches up with one frame, and the drop count is not touched.
+TEST(StreamQueue, AHeldBackFrameMakesTheStreamLagUntilItsCatchUp) {
+  Queue q(2, 10);
+  ASSERT_EQ(q.write_done(), std::nullopt);  // the snapshot written: idle
+  EXPECT_TRUE(q.accepts(10, 11));
+  EXPECT_FALSE(q.accepts(10, 10)) << "already covered";
+  EXPECT_FALSE(q.accepts(11, 12)) << "does not chain";
+  q.hold_back();
+  EXPECT_TRUE(q.lagging());
+  EXPECT_FALSE(q.accepts(10, 11)) << "lagging";
+  EXPECT_EQ(q.held_back(), 1u);
+  EXPECT_EQ(q.dropped(), 0u);
+  ASSERT_TRUE(q.needs_catch_up());
+  EXPECT_EQ(q.covered_through(), 10u);
+  EXPECT_EQ(q.offer_catch_up({10, 14, 14}), 14u);
+  EXPECT_FALSE(q.lagging());
+  EXPECT_TRUE(q.accepts(14, 15)) << "behind the catch-up's write, it is queued";
+  EXPECT_FALSE(q.offer(delta(14, 15)).has_value());
+  EXPECT_EQ(q.queued(), 1u);
+}
+
+TEST(StreamQueue, AcceptsIsFalseWhenTheQueueIsFull) {
+  Queue q(1, 0);
+  EXPECT_TRUE(q.accepts(0, 1));
+  EXPECT_FALSE(q.offer(delta(0, 1)).has_value());  // queued behind the snapshot
+  EXPECT_FALSE(q.accepts(1, 2));
+}
+
 TEST(StreamQueue, AGapInTicksIsAcceptedWhenFramesChain) {
   Queue q(1, 5);
   ASSERT_TRUE(q.write_done() == std::nullopt);

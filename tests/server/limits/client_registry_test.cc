@@ -27,6 +27,8 @@ LimitConfig small_config() {
   c.target_burst = 100;
   c.max_streams = 3;
   c.max_rooms = 2;
+  c.updates_per_s = 1000;
+  c.update_burst = 100;
   return c;
 }
 
@@ -46,6 +48,16 @@ TEST(ClientRegistry, SameKeySameClientDifferentKeysDifferentIds) {
   EXPECT_EQ(a2->open_streams(), 1u);
   EXPECT_EQ(b->open_streams(), 0u);
   a->close_stream();
+}
+
+// A principal whose frames took updates is kept until that bucket is full
+// again: forgetting it sooner would refill it early.
+TEST(ClientRegistry, SweepKeepsAClientUntilItsUpdatesAreRefilled) {
+  ClientRegistry reg(small_config());
+  reg.get("k", Nanos(0))->take_updates(50, Nanos(0));
+  EXPECT_EQ(reg.sweep(milliseconds(50) - Nanos(1)), 0u);
+  EXPECT_EQ(reg.size(), 1u);
+  EXPECT_EQ(reg.sweep(milliseconds(50)), 1u);
 }
 
 TEST(ClientRegistry, ANewClientStartsFullAtItsFirstUse) {

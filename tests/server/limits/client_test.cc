@@ -24,6 +24,8 @@ LimitConfig client_config() {
   c.target_burst = 10;
   c.max_streams = 3;
   c.max_rooms = 2;
+  c.updates_per_s = 1000;  // one a millisecond
+  c.update_burst = 100;
   return c;
 }
 
@@ -32,6 +34,7 @@ TEST(Limits, LabelsAreMetricLabels) {
   EXPECT_EQ(limit_label(Limit::kTargets), "targets");
   EXPECT_EQ(limit_label(Limit::kStreams), "streams");
   EXPECT_EQ(limit_label(Limit::kRooms), "rooms");
+  EXPECT_EQ(limit_label(Limit::kUpdates), "updates");
 }
 
 TEST(Client, KeyAndDistinctIncreasingIds) {
@@ -89,6 +92,29 @@ TEST(Client, MoreTargetsThanTheBurstAreNeverGranted) {
   const auto huge = c.take_targets(std::numeric_limits<std::size_t>::max(), seconds(2000));
   EXPECT_FALSE(huge.granted);
   EXPECT_EQ(huge.retry_at, std::nullopt);
+}
+
+TEST(Client, UpdatesAllOrNothingAtTheirRate) {
+  Client c("k", client_config(), Nanos(0));
+  EXPECT_TRUE(c.take_updates(60, Nanos(0)));
+  EXPECT_FALSE(c.take_updates(41, Nanos(0)));  // 40 left: takes nothing
+  EXPECT_TRUE(c.take_updates(40, Nanos(0)));
+  EXPECT_TRUE(c.take_updates(0, Nanos(0)));    // an empty frame is free
+  EXPECT_FALSE(c.take_updates(1, Nanos(0)));
+  EXPECT_FALSE(c.take_updates(25, milliseconds(25) - Nanos(1)));
+  EXPECT_TRUE(c.take_updates(25, milliseconds(25)));
+  EXPECT_FALSE(c.take_updates(1, milliseconds(25)));
+}
+
+// A frame larger than the burst could never be paid whole: it passes once
+// the bucket is full, and empties it.
+TEST(Client, AFrameLargerThanTheUpdateBurstPassesOnAFullBucket) {
+  Client c("k", client_config(), Nanos(0));
+  ASSERT_TRUE(c.take_updates(1, Nanos(0)));
+  EXPECT_FALSE(c.take_updates(500, milliseconds(1) - Nanos(1)));  // 99.99...
+  EXPECT_TRUE(c.take_updates(500, milliseconds(1)));              // full: 100
+  EXPECT_FALSE(c.take_updates(1, milliseconds(1)));
+  EXPECT_TRUE(c.take_updates(std::numeric_limits<std::size_t>::max(), milliseconds(101)));
 }
 
 TEST(Client, StreamsUpToTheirMaximumAndAfterRelease) {
