@@ -50,7 +50,13 @@
 # Environment: REPS (3), DURATION (20 s measured per run), WARMUP (2 s),
 # THROUGHPUT_RATE (100000 targets/s asked), MAX_IN_FLIGHT (1000),
 # LATENCY_RATE (1000), FLOOD_RATE (400000), FLOOD_STREAMS (1200),
-# SERVER_CPUS (a taskset list for rotsyncd, as with_rotsyncd.sh). Server and
+# SERVER_CPUS (a taskset list for rotsyncd, as with_rotsyncd.sh),
+# FLOODER_NICE (0; the flooder harness's nice value: on a machine this
+# small, the flooder's own process, which spends a core making 400,000
+# targets a second and dropping most of them in its own queue, competes for
+# the CPU with rotsyncd and player-a's harness; in a deployment it runs on
+# the attacker's machine. 19 gives it only what they leave idle, so that
+# part c measures what the server does with the flood). Server and
 # harnesses share the machine. With the defaults, about 35 minutes; a
 # quick check that it all works:
 #   REPS=1 DURATION=2 WARMUP=1 bench/load/run_trust_benchmarks.sh /tmp/trust
@@ -73,6 +79,7 @@ MAX_IN_FLIGHT=${MAX_IN_FLIGHT:-1000}
 LATENCY_RATE=${LATENCY_RATE:-1000}
 FLOOD_RATE=${FLOOD_RATE:-400000}
 FLOOD_STREAMS=${FLOOD_STREAMS:-1200}
+FLOODER_NICE=${FLOODER_NICE:-0}
 
 # Player-a's load in part c, the same alone and flooded.
 player_a=(--rooms 1 --objects 100 --subscribers 10 --latency-subscribers 10 --connections 2
@@ -92,7 +99,7 @@ if [[ -n ${exec_fairness_round:-} ]]; then
   # The flooder: its own principal, asking for far more than its limits.
   # It runs until it is stopped; its errors (streams and targets refused)
   # are the point, so its exit status is not checked.
-  "$bin/rotsync-load" --server "$ROTSYNC_SERVER" --metrics "" \
+  nice -n "$FLOODER_NICE" "$bin/rotsync-load" --server "$ROTSYNC_SERVER" --metrics "" \
     --duration 86400 --warmup 0 --token-file "$creds/flooder.token" \
     --rooms 1 --objects 1000 --subscribers "$FLOOD_STREAMS" --latency-subscribers 0 \
     --connections 8 --push-mode push --push-rate "$FLOOD_RATE" --room-prefix flooder- \
