@@ -50,9 +50,10 @@ using MacCtxPtr = std::unique_ptr<EVP_MAC_CTX, MacCtxDeleter>;
 
 std::optional<Sha256Digest> sha256(std::string_view data) {
   EVP_MD* md = sha256_md();
-  // One context per thread, reused: EVP_Digest would allocate, set up and
-  // free one per call, which is most of the cost of hashing a token (every
-  // authenticated call hashes one; docs/BENCHMARKS.md).
+  // One context per thread, reused: EVP_Digest would allocate and free one
+  // per call, and every authenticated call hashes its token. (The hash
+  // itself is most of the cost: about 1.7 us for a 353-byte token on a CPU
+  // without SHA extensions, docs/BENCHMARKS.md.)
   thread_local const MdCtxPtr ctx(EVP_MD_CTX_new());
   if (md == nullptr || ctx == nullptr) return failed(std::nullopt);
   Sha256Digest out;
