@@ -177,6 +177,8 @@ void RoomStreams::FanOut::end() {
 void RoomStreams::after_tick(const core::Room& room) {
   tick_ = room.last_tick();
   prepared_.clear();
+  // One reading for the tick's charges, not one per stream.
+  if (limits_clock_ != nullptr) charge_now_ = limits_clock_->now();
 
   // Only new and lagging streams can need a frame built for them.
   std::vector<Subscriber> look;
@@ -241,7 +243,7 @@ void RoomStreams::after_tick(const core::Room& room) {
 
 bool RoomStreams::charge(const Subscriber& s, std::size_t n) {
   if (s.budget == nullptr || n == 0) return true;
-  if (s.budget->take_updates(n, limits_clock_->now())) return true;
+  if (s.budget->take_updates(n, charge_now_)) return true;
   if (metrics_) metrics_->rate_limited(limits::limit_label(limits::Limit::kUpdates));
   return false;
 }
@@ -253,7 +255,7 @@ void RoomStreams::offer(const Subscriber& s) {
   if (s.budget == nullptr || kind.frame_entries == 0) {
     lagging = s.stream->offer(kind.frame_prev_tick, tick_, kind.frame);
   } else {
-    FrameStream::Charge charge{s.budget.get(), kind.frame_entries, limits_clock_->now()};
+    FrameStream::Charge charge{s.budget.get(), kind.frame_entries, charge_now_};
     lagging = s.stream->offer(kind.frame_prev_tick, tick_, kind.frame, &charge);
     if (charge.refused && metrics_) {
       metrics_->rate_limited(limits::limit_label(limits::Limit::kUpdates));

@@ -178,6 +178,7 @@ class RoomStreams final : public runtime::RoomPublisher {
   } null_sink_;
   bool encoded_ = false;            // this tick's frame was encoded
   core::Tick tick_ = 0;             // the last tick published
+  core::Nanos charge_now_{0};       // limits_clock_ at after_tick(): the tick's charges
   std::vector<Prepared> prepared_;  // catch-ups and snapshots for publish()
   // Streams to look at after the next tick: lagging ones, until caught up.
   std::vector<Subscriber> watch_;
