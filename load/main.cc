@@ -100,7 +100,8 @@ int sweep_main(const rotsync::load::LoadOptions& options) {
 int main(int argc, char** argv) {
   // Debian's Abseil is built without NDEBUG, so absl::Mutex (which gRPC
   // uses for all its locks) records every lock order in a deadlock
-  // graph: 5-7% of a process's CPU in the load runs (docs/BENCHMARKS.md).
+  // graph: up to 7% of a process's CPU samples in the load runs
+  // (docs/BENCHMARKS.md).
   // Off before any thread starts.
   absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
   rotsync::load::LoadOptions options;

@@ -278,7 +278,7 @@ int serve(const rotsync::config::ServerConfig& config, const sigset_t& signals) 
 int main(int argc, char** argv) {
   // Debian's Abseil is built without NDEBUG, so absl::Mutex (which gRPC
   // uses for all its locks) records every lock order in a deadlock
-  // graph: 5-7% of the server's CPU in the load runs (docs/BENCHMARKS.md).
+  // graph: 2-7% of rotsyncd's CPU samples in the load runs (docs/BENCHMARKS.md).
   // Off before any thread starts.
   absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
   // Before any thread starts (gRPC's, the tick thread), so that every thread
