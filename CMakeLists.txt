@@ -44,6 +44,7 @@ find_package(absl CONFIG REQUIRED)
 # Layers, lowest first; each may use only those above it in this list.
 add_subdirectory(math)    # orientation math: GLM only
 add_subdirectory(proto)   # rotsync.v1 messages and gRPC stubs
+add_subdirectory(wire)    # hand-written wire format: protobuf fields, COMPACT frames
 add_subdirectory(server)  # config, core (no gRPC), runtime, codec, metrics, grpc, rotsyncd
 add_subdirectory(client)  # the C++ client library: proto + math, not the server
 add_subdirectory(cli)     # build/bin/rotsync

@@ -5,6 +5,7 @@ find_package(gRPC CONFIG REQUIRED)
 
 add_library(rotsync_client
   src/client.cc
+  src/compact_decoder.cc
   src/convert.cc
   src/credentials.cc
   src/room_state.cc
@@ -16,7 +17,7 @@ target_include_directories(rotsync_client
 target_compile_features(rotsync_client PUBLIC cxx_std_20)
 target_link_libraries(rotsync_client
   PUBLIC rotsync::math absl::status absl::statusor
-  PRIVATE rotsync::proto rotsync::health_proto gRPC::grpc++)
+  PRIVATE rotsync::proto rotsync::health_proto rotsync::wire gRPC::grpc++)
 rotsync_warnings(rotsync_client)
 
 # The Python client (pure Python; its generated stubs).

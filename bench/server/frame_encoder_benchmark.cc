@@ -55,7 +55,7 @@ void encode_with(benchmark::State& state, std::optional<rotsync::math::EulerSequ
   for (auto _ : state) {
     ++tick;
     encoder.begin(tick, rotsync::core::Nanos(static_cast<std::int64_t>(tick) * 16'666'667));
-    for (std::size_t i = 0; i < n; ++i) encoder.object(o.ids[i], o.orientations[i]);
+    for (std::size_t i = 0; i < n; ++i) encoder.object(o.ids[i], static_cast<rotsync::core::ObjectIndex>(i), o.orientations[i]);
     encoder.end();
     benchmark::DoNotOptimize(encoder.bytes().data());
   }

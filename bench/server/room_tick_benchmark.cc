@@ -25,11 +25,11 @@ using rotsync::core::Room;
 class IgnoringSink final : public rotsync::core::FrameSink {
  public:
   void begin(rotsync::core::Tick, Nanos) override {}
-  void object(std::string_view, const glm::quat& q) override {
+  void object(std::string_view, rotsync::core::ObjectIndex, const glm::quat& q) override {
     benchmark::DoNotOptimize(q);
     ++objects;
   }
-  void removed(std::string_view) override {}
+  void removed(std::string_view, rotsync::core::ObjectIndex) override {}
   void end() override {}
   std::uint64_t objects = 0;
 };

@@ -10,6 +10,7 @@
 #include <grpcpp/client_context.h>
 #include <grpcpp/support/sync_stream.h>
 
+#include "compact_decoder.h"
 #include "connection.h"
 #include "convert.h"
 #include "rotsync/client/client.h"
@@ -29,7 +30,45 @@ v1::SubscribeRequest subscribe_request(std::string room_id,
     request.add_object_ids(std::move(id));
   }
   request.set_euler_sequence(std::move(options.euler_sequence));
+  request.set_frame_interval_ticks(options.frame_interval_ticks);
+  switch (options.encoding) {
+    case FrameEncoding::kProto:
+      break;  // the default: unspecified
+    case FrameEncoding::kCompact:
+      request.set_encoding(v1::FRAME_ENCODING_COMPACT);
+      request.set_max_error_deg(options.max_error_deg);
+      break;
+  }
+  if (options.resume_from_tick != 0) {
+    request.set_resume_from_tick(options.resume_from_tick);
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                        options.resume_tick_time.time_since_epoch())
+                        .count();
+    // Floor division: nanos in [0, 1e9) before 1970 too.
+    std::int64_t seconds = ns / 1'000'000'000;
+    std::int64_t nanos = ns % 1'000'000'000;
+    if (nanos < 0) {
+      nanos += 1'000'000'000;
+      --seconds;
+    }
+    request.mutable_resume_tick_time()->set_seconds(seconds);
+    request.mutable_resume_tick_time()->set_nanos(static_cast<std::int32_t>(nanos));
+  }
   return request;
+}
+
+// A frame as the caller sees it: COMPACT frames decoded by the stream's
+// table. A frame that cannot be decoded ends the stream (`error`).
+std::optional<Frame> decode(const v1::Frame& message, internal::CompactDecoder& compact,
+                            absl::Status& error) {
+  Frame frame = from_proto(message);
+  if (message.has_compact()) {
+    if (absl::Status s = compact.apply(message, frame); !s.ok()) {
+      error = std::move(s);
+      return std::nullopt;
+    }
+  }
+  return frame;
 }
 
 }  // namespace
@@ -42,6 +81,7 @@ struct Subscription::Impl {
   std::shared_ptr<const Connection> connection;
   grpc::ClientContext context;
   std::unique_ptr<grpc::ClientReader<v1::SubscribeResponse>> reader;
+  internal::CompactDecoder compact;
   bool ended = false;
   absl::Status status;
 
@@ -70,7 +110,18 @@ struct Subscription::Impl {
   std::optional<Frame> next() {
     if (ended) return std::nullopt;
     v1::SubscribeResponse response;
-    if (reader->Read(&response)) return from_proto(response.frame());
+    if (reader->Read(&response)) {
+      absl::Status error;
+      if (auto frame = decode(response.frame(), compact, error)) return frame;
+      // Undecodable: end the call, and say why rather than how it ended.
+      context.TryCancel();
+      while (reader->Read(&response)) {
+      }
+      reader->Finish();
+      ended = true;
+      status = std::move(error);
+      return std::nullopt;
+    }
     ended = true;
     status = to_absl(reader->Finish());
     return std::nullopt;
@@ -199,6 +250,7 @@ struct SyncStream::Impl {
   bool closed = false;  // guarded by write_mutex
   bool ended = false;   // reading side only
   absl::Status status;  // reading side only
+  internal::CompactDecoder compact;  // reading side only
 
   Impl(std::shared_ptr<const Connection> c, v1::SubscribeRequest request)
       : connection(std::move(c)) {
@@ -259,7 +311,17 @@ bool SyncStream::refresh_token(std::string token) {
 std::optional<Frame> SyncStream::next() {
   if (impl_->ended) return std::nullopt;
   v1::SyncResponse response;
-  if (impl_->stream->Read(&response)) return from_proto(response.frame());
+  if (impl_->stream->Read(&response)) {
+    absl::Status error;
+    if (auto frame = decode(response.frame(), impl_->compact, error)) return frame;
+    impl_->context.TryCancel();
+    while (impl_->stream->Read(&response)) {
+    }
+    impl_->stream->Finish();
+    impl_->ended = true;
+    impl_->status = std::move(error);
+    return std::nullopt;
+  }
   impl_->ended = true;
   impl_->status = to_absl(impl_->stream->Finish());
   return std::nullopt;

@@ -7,33 +7,30 @@
 #include <functional>
 #include <utility>
 
-#include "server/codec/wire_format.h"
+#include "rotsync/wire/protobuf_writer.h"
+#include "server/codec/frame_head.h"
 
 namespace rotsync::codec {
 namespace {
 
-// Field numbers of rotsync.v1 (rotsync.proto) and google.protobuf.Timestamp.
+// Field numbers, from the generated messages.
 namespace field {
-constexpr std::uint32_t kResponseFrame = 1;  // SubscribeResponse.frame
-constexpr std::uint32_t kRoomId = 1, kTick = 2, kServerTime = 3, kKind = 4, kObjects = 5,
-                        kRemoved = 6;  // Frame
-constexpr std::uint32_t kSeconds = 1, kNanos = 2;  // Timestamp
-constexpr std::uint32_t kObjectId = 1, kOrientation = 2, kEuler = 3;  // ObjectState
-constexpr std::uint32_t kX = 1, kY = 2, kZ = 3, kW = 4;               // Quaternion
-constexpr std::uint32_t kSequence = 1, kFirst = 2, kSecond = 3, kThird = 4, kUnit = 5,
-                        kGimbalLock = 6;  // EulerAngles
+constexpr std::uint32_t kObjects = v1::Frame::kObjectsFieldNumber;
+constexpr std::uint32_t kRemoved = v1::Frame::kRemovedObjectIdsFieldNumber;
+constexpr std::uint32_t kObjectId = v1::ObjectState::kObjectIdFieldNumber;
+constexpr std::uint32_t kOrientation = v1::ObjectState::kOrientationFieldNumber;
+constexpr std::uint32_t kEuler = v1::ObjectState::kEulerFieldNumber;
+constexpr std::uint32_t kX = v1::Quaternion::kXFieldNumber, kY = v1::Quaternion::kYFieldNumber,
+                        kZ = v1::Quaternion::kZFieldNumber, kW = v1::Quaternion::kWFieldNumber;
+constexpr std::uint32_t kSequence = v1::EulerAngles::kSequenceFieldNumber,
+                        kFirst = v1::EulerAngles::kFirstFieldNumber,
+                        kSecond = v1::EulerAngles::kSecondFieldNumber,
+                        kThird = v1::EulerAngles::kThirdFieldNumber,
+                        kUnit = v1::EulerAngles::kUnitFieldNumber,
+                        kGimbalLock = v1::EulerAngles::kGimbalLockFieldNumber;
 }  // namespace field
 
-// Raw writers for the per-object path: the caller has made room (see
-// FrameEncoder::room_for), so each piece is a store, not an append.
-char* put_varint_raw(char* p, std::uint64_t v) {
-  while (v >= 0x80) {
-    *p++ = static_cast<char>((v & 0x7f) | 0x80);
-    v >>= 7;
-  }
-  *p++ = static_cast<char>(v);
-  return p;
-}
+using wire::put_varint_raw;
 
 // A Quaternion message's body: the non-default components.
 std::size_t put_quaternion(char* out, const glm::quat& q) {
@@ -103,7 +100,8 @@ char* FrameEncoder::room_for(std::size_t n) {
   return buf_.data() + end_;
 }
 
-void FrameEncoder::object(std::string_view id, const glm::quat& orientation) {
+void FrameEncoder::object(std::string_view id, core::ObjectIndex /*index*/,
+                          const glm::quat& orientation) {
   if (!wants(id)) return;
   ++objects_;
   char quaternion[20];
@@ -140,7 +138,7 @@ void FrameEncoder::object(std::string_view id, const glm::quat& orientation) {
   end_ += static_cast<std::size_t>(p - first);
 }
 
-void FrameEncoder::removed(std::string_view id) {
+void FrameEncoder::removed(std::string_view id, core::ObjectIndex /*index*/) {
   if (!wants(id)) return;
   ++removed_;
   wire::put_bytes(removed_bytes_, field::kRemoved, id);
@@ -151,18 +149,9 @@ void FrameEncoder::end() {
   // service sets it for every frame it asks for, and one encoder that only
   // makes deltas need not repeat itself. Read here rather than in begin() so
   // that a set_kind() between begin() and end() still counts.
-  std::string head;
-  head.reserve(room_id_.size() + 40);
-  if (!room_id_.empty()) wire::put_bytes(head, field::kRoomId, room_id_);
-  if (tick_ != 0) wire::put_varint_field(head, field::kTick, tick_);
-  const TimestampParts t = timestamp_parts(clock_.unix_nanos(server_time_));
-  std::string time;
-  if (t.seconds != 0) {
-    wire::put_varint_field(time, field::kSeconds, static_cast<std::uint64_t>(t.seconds));
-  }
-  if (t.nanos != 0) wire::put_varint_field(time, field::kNanos, static_cast<std::uint64_t>(t.nanos));
-  wire::put_bytes(head, field::kServerTime, time);
-  if (kind_ != 0) wire::put_varint_field(head, field::kKind, static_cast<std::uint64_t>(kind_));
+  std::string& head = head_;
+  head.clear();
+  put_frame_head(head, room_id_, tick_, clock_.unix_nanos(server_time_), kind_);
 
   // Removals follow the objects (field order).
   std::memcpy(room_for(removed_bytes_.size()), removed_bytes_.data(), removed_bytes_.size());
@@ -170,7 +159,7 @@ void FrameEncoder::end() {
   const std::size_t body = end_ - head_room();  // objects and removals
   const std::size_t frame_size = head.size() + body;
   char prefix[6];
-  prefix[0] = wire::tag(field::kResponseFrame, wire::kLengthDelimited);
+  prefix[0] = wire::tag(v1::SubscribeResponse::kFrameFieldNumber, wire::kLengthDelimited);
   const std::size_t prefix_size =
       static_cast<std::size_t>(put_varint_raw(prefix + 1, frame_size) - prefix);
   // Right-aligned against the objects, so nothing after the head moves.

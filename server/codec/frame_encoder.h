@@ -32,34 +32,35 @@
 
 #include "rotsync/math/euler.h"
 #include "rotsync/v1/rotsync.pb.h"
+#include "server/codec/frame_writer.h"
 #include "server/codec/model_codec.h"
 #include "server/core/room.h"
 
 namespace rotsync::codec {
 
-class FrameEncoder final : public core::FrameSink {
+class FrameEncoder final : public FrameWriter {
  public:
   // `object_ids`: sorted and unique (SubscribeOptions), empty for all.
   FrameEncoder(std::string room_id, std::vector<std::string> object_ids,
                std::optional<math::EulerSequence> euler, WallClock clock);
 
   // The kind of the next frame (DELTA unless told otherwise).
-  void set_kind(v1::FrameKind kind) noexcept { kind_ = kind; }
+  void set_kind(v1::FrameKind kind) noexcept override { kind_ = kind; }
 
   void begin(core::Tick tick, core::Nanos server_time) override;
-  void object(std::string_view id, const glm::quat& orientation) override;
-  void removed(std::string_view id) override;
+  void object(std::string_view id, core::ObjectIndex index, const glm::quat& orientation) override;
+  void removed(std::string_view id, core::ObjectIndex index) override;
   void end() override;
 
   // After end(): the serialised SubscribeResponse, valid until the next
   // begin().
-  std::string_view bytes() const noexcept {
+  std::string_view bytes() const noexcept override {
     return std::string_view(buf_.data() + start_, end_ - start_);
   }
-  core::Tick tick() const noexcept { return tick_; }
+  core::Tick tick() const noexcept override { return tick_; }
   // Objects and removals in the last frame (after the filter).
-  std::size_t object_count() const noexcept { return objects_; }
-  std::size_t removed_count() const noexcept { return removed_; }
+  std::size_t object_count() const noexcept override { return objects_; }
+  std::size_t removed_count() const noexcept override { return removed_; }
   // Does this subscription see the object?
   bool wants(std::string_view id) const;
 
@@ -88,6 +89,7 @@ class FrameEncoder final : public core::FrameSink {
   std::size_t start_ = 0, end_ = 0;
   std::string removed_bytes_;
   std::string euler_bytes_, euler_body_;  // scratch for one object's Euler field
+  std::string head_;                      // scratch for the frame's head
   core::Tick tick_ = 0;
   std::size_t objects_ = 0;
   std::size_t removed_ = 0;

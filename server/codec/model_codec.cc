@@ -1,6 +1,8 @@
 #include "server/codec/model_codec.h"
 
 #include <absl/strings/escaping.h>
+#include <absl/strings/str_cat.h>
+#include <absl/strings/str_format.h>
 
 #include <algorithm>
 #include <cmath>
@@ -8,6 +10,7 @@
 #include <string_view>
 
 #include "rotsync/math/validate.h"
+#include "rotsync/wire/compact.h"
 #include "server/codec/geometry_codec.h"
 #include "server/codec/ids.h"
 #include "server/codec/target_codec.h"
@@ -191,6 +194,79 @@ absl::StatusOr<SubscribeOptions> parse_subscribe(
                                          field.child("euler_sequence"));
     if (!sequence.ok()) return sequence.status();
     out.euler = *sequence;
+  }
+
+  if (request.frame_interval_ticks() > kMaxFrameIntervalTicks) {
+    return invalid_argument(field.child("frame_interval_ticks"),
+                            "must be at most " + std::to_string(kMaxFrameIntervalTicks) +
+                                ", got " + std::to_string(request.frame_interval_ticks()));
+  }
+  out.frame_interval_ticks = std::max<core::Tick>(1, request.frame_interval_ticks());
+
+  switch (request.encoding()) {
+    case v1::FRAME_ENCODING_UNSPECIFIED:
+    case v1::FRAME_ENCODING_PROTO:
+      out.encoding = SubscribeOptions::Encoding::kProto;
+      break;
+    case v1::FRAME_ENCODING_COMPACT:
+      out.encoding = SubscribeOptions::Encoding::kCompact;
+      break;
+    default:
+      return invalid_argument(field.child("encoding"),
+                              "unknown encoding " + std::to_string(request.encoding()));
+  }
+  const double max_error = request.max_error_deg();
+  if (out.encoding == SubscribeOptions::Encoding::kProto) {
+    if (max_error != 0) {
+      return invalid_argument(field.child("max_error_deg"),
+                              "applies to the COMPACT encoding only (PROTO frames carry "
+                              "floats), got " + absl::StrCat(max_error));
+    }
+  } else {
+    if (out.euler) {
+      return invalid_argument(field.child("euler_sequence"),
+                              "COMPACT frames carry no Euler angles; ask for the PROTO "
+                              "encoding, got '" + request.euler_sequence() + "'");
+    }
+    const double wanted = max_error == 0 ? wire::kDefaultMaxErrorDeg : max_error;
+    const std::optional<int> bits =
+        std::isfinite(wanted) ? wire::component_bits_for(wanted) : std::nullopt;
+    if (!bits) {
+      return invalid_argument(
+          field.child("max_error_deg"),
+          "must be finite and at least " +
+              absl::StrFormat("%.4f", wire::max_error_deg(wire::kMaxComponentBits)) +
+              " (the bound at 16 bits per component), got " + absl::StrCat(max_error));
+    }
+    out.component_bits = *bits;
+  }
+
+  if (request.resume_from_tick() != 0) {
+    if (!request.has_resume_tick_time()) {
+      return invalid_argument(field.child("resume_tick_time"),
+                              "is required with resume_from_tick (the server_time of "
+                              "that frame, as received)");
+    }
+    if (out.encoding == SubscribeOptions::Encoding::kCompact) {
+      // A reconnecting COMPACT client would need the previous stream's index
+      // table kept across streams; not offered yet.
+      return invalid_argument(field.child("resume_from_tick"),
+                              "is for PROTO streams only (COMPACT streams start from a "
+                              "snapshot), got " + std::to_string(request.resume_from_tick()));
+    }
+    out.resume_from_tick = request.resume_from_tick();
+    const auto& t = request.resume_tick_time();
+    // Timestamp's own range (years 1 to 9999), so that the nanoseconds fit.
+    if (t.seconds() < -62'135'596'800 || t.seconds() > 253'402'300'799 || t.nanos() < 0 ||
+        t.nanos() > 999'999'999) {
+      return invalid_argument(field.child("resume_tick_time"),
+                              "is not a valid Timestamp (seconds " + std::to_string(t.seconds()) +
+                                  ", nanos " + std::to_string(t.nanos()) + ")");
+    }
+    out.resume_tick_unix_nanos = t.seconds() * 1'000'000'000 + t.nanos();
+  } else if (request.has_resume_tick_time()) {
+    return invalid_argument(field.child("resume_tick_time"),
+                            "is only for resume_from_tick, which is 0");
   }
   return out;
 }

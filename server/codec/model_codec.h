@@ -69,11 +69,24 @@ struct SubscribeOptions {
   // created later).
   std::vector<std::string> object_ids;
   std::optional<math::EulerSequence> euler;  // add Euler angles (degrees)
+  enum class Encoding { kProto, kCompact };
+  Encoding encoding = Encoding::kProto;
+  int component_bits = 0;  // kCompact: 4..16 (wire::component_bits_for)
+  core::Tick frame_interval_ticks = 1;  // 1..kMaxFrameIntervalTicks
+  // Resume from this tick (0: no), whose frame had this server time.
+  core::Tick resume_from_tick = 0;
+  std::int64_t resume_tick_unix_nanos = 0;
 };
+inline constexpr core::Tick kMaxFrameIntervalTicks = 240;
 
 // room_id and each object_ids[i] checked with check_id; at most
 // max_object_ids ids (INVALID_ARGUMENT beyond); euler_sequence empty or a
-// valid sequence. `field` prefixes every path ("subscribe" for Sync).
+// valid sequence (PROTO only); frame_interval_ticks at most
+// kMaxFrameIntervalTicks; encoding PROTO, COMPACT or unspecified;
+// max_error_deg only with COMPACT, finite and promised by 16 bits or fewer;
+// resume_tick_time set exactly when resume_from_tick is (the room's last
+// tick is checked by the service). Every INVALID_ARGUMENT names its field
+// and value. `field` prefixes every path ("subscribe" for Sync).
 absl::StatusOr<SubscribeOptions> parse_subscribe(
     const v1::SubscribeRequest& request, std::uint32_t max_id_bytes,
     std::size_t max_object_ids, const FieldPath& field = {});

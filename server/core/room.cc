@@ -1,6 +1,7 @@
 #include "server/core/room.h"
 
 #include <algorithm>
+#include <functional>
 #include <cassert>
 #include <cmath>
 
@@ -63,6 +64,14 @@ absl::Status Room::create_object(const ObjectSpec& spec) {
         " objects, the configured maximum per room");
   }
   const auto slot = static_cast<std::uint32_t>(objects_.size());
+  ObjectIndex index = next_index_;
+  if (free_indexes_.empty()) {
+    ++next_index_;
+  } else {
+    std::pop_heap(free_indexes_.begin(), free_indexes_.end(), std::greater<>());
+    index = free_indexes_.back();
+    free_indexes_.pop_back();
+  }
   Object o;
   o.orientation = to_float(*q);
   o.target = o.orientation;  // at rest where it is created
@@ -72,6 +81,8 @@ absl::Status Room::create_object(const ObjectSpec& spec) {
   created_.push_back(spec.id);
   objects_.push_back(o);
   ids_.push_back(spec.id);
+  indexes_.push_back(index);
+  created_for_.push_back(last_tick_ + 1);
   slots_.insert(slot);  // after the push: hashing reads ids_[slot]
   return absl::OkStatus();
 }
@@ -84,8 +95,12 @@ absl::Status Room::delete_object(std::string_view id) {
   }
   // Deleted again after a re-creation in the same tick: one removal.
   if (deleted_.insert_or_assign(std::string(id), pending_.size()).second) {
-    removed_.emplace_back(id);
+    removed_.push_back(Removed{std::string(id), indexes_[*slot]});
   }
+  // The index is free at once: an object created before the next tick may
+  // take it (a reader applies removals first, then new indexes).
+  free_indexes_.push_back(indexes_[*slot]);
+  std::push_heap(free_indexes_.begin(), free_indexes_.end(), std::greater<>());
   remove_slot(*slot);
   return absl::OkStatus();
 }
@@ -100,6 +115,8 @@ void Room::remove_slot(std::uint32_t slot) {
     slots_.erase(last);
     objects_[slot] = objects_[last];
     ids_[slot] = std::move(ids_[last]);
+    indexes_[slot] = indexes_[last];
+    created_for_[slot] = created_for_[last];
     slots_.insert(slot);
     if (auto node = extras_.extract(last); !node.empty()) {
       node.key() = slot;
@@ -112,6 +129,8 @@ void Room::remove_slot(std::uint32_t slot) {
   }
   objects_.pop_back();
   ids_.pop_back();
+  indexes_.pop_back();
+  created_for_.pop_back();
 }
 
 void Room::end_turn(std::uint32_t slot, Tick moved_at) {
@@ -167,6 +186,15 @@ absl::StatusOr<Room::Labels> Room::labels(std::string_view id) const {
   const auto it = extras_.find(*slot);
   if (it == extras_.end()) return Labels{};
   return Labels{it->second.owner, it->second.position};
+}
+
+absl::StatusOr<ObjectIndex> Room::index_of(std::string_view id) const {
+  const auto slot = find(id);
+  if (!slot) {
+    return absl::NotFoundError("object '" + std::string(id) +
+                               "' not found in room '" + id_ + "'");
+  }
+  return indexes_[*slot];
 }
 
 ObjectInfo Room::info(std::uint32_t slot) const {
@@ -356,27 +384,34 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
 
   // 3. The frame.
   sink.begin(tick, server_time);
-  for (const std::string& id : removed_) sink.removed(id);
-  std::size_t changed = 0;
+  for (const Removed& r : removed_) sink.removed(r.id, r.index);
+  // Created (and still there, perhaps created again): new indexes first.
+  created_slots_.clear();
   for (const std::string& id : created_) {
     if (const auto slot = find(id)) {
-      Object& o = objects_[*slot];
-      // Moving and snapped objects are announced below.
-      if (o.turn < 0 && o.last_changed != tick) {
-        o.last_changed = tick;
-        sink.object(id, o.orientation);
-        ++changed;
-      }
+      sink.indexed(indexes_[*slot], id);
+      created_slots_.push_back(*slot);
+    }
+  }
+  std::size_t changed = 0;
+  for (const std::uint32_t slot : created_slots_) {
+    Object& o = objects_[slot];
+    // Moving and snapped objects are announced below.
+    if (o.turn < 0 && o.last_changed != tick) {
+      o.last_changed = tick;
+      sink.object(ids_[slot], indexes_[slot], o.orientation);
+      ++changed;
     }
   }
   for (const std::uint32_t slot : snapped) {
-    sink.object(ids_[slot], objects_[slot].orientation);
+    sink.object(ids_[slot], indexes_[slot], objects_[slot].orientation);
     ++changed;
   }
-  // The hot loop of a big room: a turn and an id per moving object, nothing
-  // written (see Object).
+  // The hot loop of a big room: a turn, an id and an index per moving
+  // object, nothing written (see Object).
   for (math::TurnSet::Index i = 0; i < turns_.size(); ++i) {
-    sink.object(ids_[turns_.key(i)], turns_.orientation_f(i));
+    const std::uint32_t slot = turns_.key(i);
+    sink.object(ids_[slot], indexes_[slot], turns_.orientation_f(i));
   }
   changed += turns_.size();
   sink.end();
@@ -391,8 +426,8 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
   // A burst of creations (a big room being filled) must not keep its ids'
   // worth of capacity for the life of the room.
   if (created_.capacity() > 4096) std::vector<std::string>().swap(created_);
-  for (std::string& id : removed_) {
-    removal_log_.push_back(Removal{tick, std::move(id)});
+  for (Removed& r : removed_) {
+    removal_log_.push_back(Removal{tick, std::move(r.id), r.index});
   }
   while (removal_log_.size() > limits_.removal_log) {
     removal_log_horizon_ = removal_log_.front().tick;
@@ -418,10 +453,19 @@ bool Room::changes_since(Tick since, FrameSink& sink) const {
   // once: a frame lists it once.
   absl::flat_hash_set<std::string_view> removed;
   for (const Removal& r : removal_log_) {
-    if (r.tick > since && removed.insert(r.id).second) sink.removed(r.id);
+    // The first removal of an id after `since` is the one a reader at
+    // `since` knows (with the index it knew); a later one is of an object
+    // created after `since`, which it never saw.
+    if (r.tick > since && removed.insert(r.id).second) sink.removed(r.id, r.index);
+  }
+  // The reader knows the index of every object that existed at `since`.
+  for (std::uint32_t slot = 0; slot < objects_.size(); ++slot) {
+    if (created_for_[slot] > since) sink.indexed(indexes_[slot], ids_[slot]);
   }
   for (std::uint32_t slot = 0; slot < objects_.size(); ++slot) {
-    if (last_changed_of(slot) > since) sink.object(ids_[slot], orientation_of(slot));
+    if (last_changed_of(slot) > since) {
+      sink.object(ids_[slot], indexes_[slot], orientation_of(slot));
+    }
   }
   sink.end();
   return true;
@@ -429,8 +473,9 @@ bool Room::changes_since(Tick since, FrameSink& sink) const {
 
 void Room::snapshot(FrameSink& sink) const {
   sink.begin(last_tick_, schedule_.deadline(last_tick_));
+  for (std::uint32_t slot = 0; slot < objects_.size(); ++slot) sink.indexed(indexes_[slot], ids_[slot]);
   for (std::uint32_t slot = 0; slot < objects_.size(); ++slot) {
-    sink.object(ids_[slot], orientation_of(slot));
+    sink.object(ids_[slot], indexes_[slot], orientation_of(slot));
   }
   sink.end();
 }

@@ -65,17 +65,29 @@ struct ObjectInfo {
   Tick last_changed_tick;  // tick whose frame last carried a new orientation
 };
 
+// An object's index in its room: a small number the room gives it at its
+// creation and keeps for it until its deletion, then gives to a later
+// object (the smallest free index first). Compact frames name objects by
+// index instead of by id.
+using ObjectIndex = std::uint32_t;
+
 // Receives one tick's frame, or a snapshot, object by object. The room calls
 // it synchronously from tick() / snapshot(); ids are valid only during the
-// call. A frame reports its removed ids first, each once, then its objects;
-// an id in both was deleted and created again (a reader applies the
-// removals first).
+// call. A frame reports, in this order: its removed ids, each once (with
+// the index the object had); the indexes a reader may not know yet
+// (indexed(): objects created since the previous frame: the previous tick,
+// or changes_since()'s `since`; every object of a snapshot); then its
+// objects. An id both removed and
+// reported as an object was deleted and created again (a reader applies
+// the removals first).
 class FrameSink {
  public:
   virtual ~FrameSink() = default;
   virtual void begin(Tick tick, Nanos server_time) = 0;
-  virtual void object(std::string_view id, const glm::quat& orientation) = 0;
-  virtual void removed(std::string_view id) = 0;
+  virtual void removed(std::string_view id, ObjectIndex index) = 0;
+  // From this frame on, `index` stands for `id`. Readers by id ignore it.
+  virtual void indexed(ObjectIndex /*index*/, std::string_view /*id*/) {}
+  virtual void object(std::string_view id, ObjectIndex index, const glm::quat& orientation) = 0;
   virtual void end() = 0;
 };
 
@@ -138,6 +150,8 @@ class Room {
     std::optional<math::Vec3> position;
   };
   absl::StatusOr<Labels> labels(std::string_view id) const;
+  // The object's index (see ObjectIndex); NOT_FOUND.
+  absl::StatusOr<ObjectIndex> index_of(std::string_view id) const;
 
   // Queues a command for the next tick. NOT_FOUND for an unknown object,
   // RESOURCE_EXHAUSTED when limits.max_pending_commands are queued; nothing
@@ -236,6 +250,12 @@ class Room {
 
   std::vector<Object> objects_;  // by slot
   std::vector<std::string> ids_;  // by slot, the one copy of each id
+  std::vector<ObjectIndex> indexes_;  // by slot (apart from Object: frames read it, ticks don't)
+  // By slot: the first tick whose frame can carry the object's creation (a
+  // reader whose last frame is older has not seen its index).
+  std::vector<Tick> created_for_;
+  std::vector<ObjectIndex> free_indexes_;  // a min-heap: the smallest is given first
+  ObjectIndex next_index_ = 0;             // never given yet, from here on
   absl::flat_hash_set<std::uint32_t, SlotHash, SlotEq> slots_{
       0, SlotHash{&ids_}, SlotEq{&ids_}};
   absl::flat_hash_map<std::uint32_t, Extra> extras_;  // by slot, only objects with either
@@ -254,7 +274,12 @@ class Room {
   };
   std::vector<SnapRecord> snaps_;        // in command order
   std::vector<std::string> created_;     // ids created since the last tick
-  std::vector<std::string> removed_;     // ids deleted since the last tick
+  std::vector<std::uint32_t> created_slots_;  // the tick's: those still there (keeps capacity)
+  struct Removed {
+    std::string id;
+    ObjectIndex index;
+  };
+  std::vector<Removed> removed_;         // deleted since the last tick
   // The same ids, each with the number of commands queued before its
   // latest deletion: those were sent to the deleted object, and an object
   // created again with its id before the tick must not receive them.
@@ -264,6 +289,7 @@ class Room {
   struct Removal {
     Tick tick;  // the first tick whose frame carried it
     std::string id;
+    ObjectIndex index;
   };
   std::deque<Removal> removal_log_;      // oldest first, bounded
   Tick removal_log_horizon_ = 0;         // removals at or before it forgotten

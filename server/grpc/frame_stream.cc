@@ -23,14 +23,14 @@ FrameStream::Need FrameStream::need() const {
   return {Need::What::kCatchUp, queue_->covered_through()};
 }
 
-void FrameStream::start(core::Tick tick, const ::grpc::ByteBuffer& snapshot) {
+void FrameStream::start(core::Tick tick, const ::grpc::ByteBuffer& first, FrameType type) {
   {
     std::lock_guard lock(mu_);
     if (queue_ || finish_status_) return;
-    queue_.emplace(max_queued_, tick);  // the snapshot is its first write
+    queue_.emplace(max_queued_, tick);  // the first frame is its first write
     write_in_flight_ = true;
   }
-  write(snapshot, FrameType::kSnapshot);
+  write(first, type);
 }
 
 bool FrameStream::offer(core::Tick prev_tick, core::Tick tick, const ::grpc::ByteBuffer& frame,

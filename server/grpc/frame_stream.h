@@ -59,8 +59,10 @@ class FrameStream final : public CallLifecycle {
     core::Tick since = 0;  // kCatchUp: lagging and drained; the catch-up covers (since, now]
   };
   Need need() const;
-  // The first frame, covering everything through `tick`.
-  void start(core::Tick tick, const ::grpc::ByteBuffer& snapshot);
+  // The first frame, covering everything through `tick`: a snapshot, or
+  // (kCoalesced) a resumed stream's catch-up.
+  void start(core::Tick tick, const ::grpc::ByteBuffer& first,
+             FrameType type = FrameType::kSnapshot);
   // What a frame costs its stream's principal (RoomStreams' update budgets).
   struct Charge {
     limits::Client* budget;

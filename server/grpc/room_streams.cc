@@ -37,7 +37,11 @@ RoomStreams::~RoomStreams() = default;
 
 std::string RoomStreams::kind_key(const codec::SubscribeOptions& options) {
   // Ids cannot contain control characters, so '\n' separates unambiguously.
-  std::string key = options.euler ? options.euler->name() : std::string();
+  std::string key = options.encoding == codec::SubscribeOptions::Encoding::kCompact
+                        ? "compact/" + std::to_string(options.component_bits)
+                        : std::string("proto");
+  key += '/' + std::to_string(options.frame_interval_ticks) + '/';
+  if (options.euler) key += options.euler->name();
   for (const std::string& id : options.object_ids) {
     key += '\n';
     key += id;
@@ -56,7 +60,8 @@ bool RoomStreams::add(std::shared_ptr<FrameStream> stream,
   auto& kind = kinds_[key];
   if (!kind) kind = std::make_shared<Kind>(std::move(key), room_id_, options, clock_);
   kind->streams.push_back({stream, budget});
-  Subscriber s{std::move(stream), kind, std::move(budget)};
+  Subscriber s{std::move(stream), kind, std::move(budget), options.resume_from_tick,
+               options.resume_tick_unix_nanos};
   if (idle_frame_ticks_ > 0) {
     if (beats_.empty()) beats_.resize(idle_frame_ticks_);
     beats_[subscribed_ % idle_frame_ticks_].push_back(s);
@@ -121,57 +126,97 @@ void RoomStreams::close() {
 
 core::FrameSink& RoomStreams::sink() {
   fan_out_.kinds.clear();
+  ticking_.clear();
   {
     std::lock_guard lock(mu_);
-    for (const auto& [key, kind] : kinds_) fan_out_.kinds.push_back(kind);
+    for (const auto& [key, kind] : kinds_) ticking_.push_back(kind);
   }
-  encoded_ = !fan_out_.kinds.empty();
-  if (!encoded_) return null_sink_;  // nobody listens: encode nothing
+  for (const auto& kind : ticking_) {
+    if (kind->interval == 1) fan_out_.kinds.push_back(kind);
+  }
+  encoded_ = !ticking_.empty();
+  if (fan_out_.kinds.empty()) return null_sink_;  // nobody listens every tick
   return fan_out_;
 }
 
+namespace {
+
+// What a kind's frame of this tick is, once its encoder has written it.
+template <typename Kind>
+void keep_frame(Kind& k, ::grpc::ByteBuffer bytes) {
+  const codec::FrameWriter& e = *k.encoder;
+  k.frame = std::move(bytes);
+  k.frame_tick = e.tick();
+  k.frame_entries = e.object_count() + e.removed_count();
+  k.frame_empty = k.frame_entries == 0;
+  k.frame_prev_tick = k.last_change_tick;
+  if (!k.frame_empty) k.last_change_tick = e.tick();
+}
+
+}  // namespace
+
 void RoomStreams::FanOut::begin(core::Tick tick, core::Nanos server_time) {
   for (const auto& k : kinds) {
-    k->encoder.set_kind(v1::FRAME_KIND_DELTA);
-    k->encoder.begin(tick, server_time);
+    k->encoder->set_kind(v1::FRAME_KIND_DELTA);
+    k->encoder->begin(tick, server_time);
   }
 }
 
-void RoomStreams::FanOut::object(std::string_view id, const glm::quat& orientation) {
-  for (const auto& k : kinds) k->encoder.object(id, orientation);
+void RoomStreams::FanOut::removed(std::string_view id, core::ObjectIndex index) {
+  for (const auto& k : kinds) k->encoder->removed(id, index);
 }
 
-void RoomStreams::FanOut::removed(std::string_view id) {
-  for (const auto& k : kinds) k->encoder.removed(id);
+void RoomStreams::FanOut::indexed(core::ObjectIndex index, std::string_view id) {
+  for (const auto& k : kinds) k->encoder->indexed(index, id);
+}
+
+void RoomStreams::FanOut::object(std::string_view id, core::ObjectIndex index,
+                                 const glm::quat& orientation) {
+  for (const auto& k : kinds) k->encoder->object(id, index, orientation);
 }
 
 void RoomStreams::FanOut::end() {
   for (const auto& k : kinds) {
-    k->encoder.end();
-    k->frame = to_byte_buffer(k->encoder.bytes());
-    k->frame_tick = k->encoder.tick();
-    k->frame_entries = k->encoder.object_count() + k->encoder.removed_count();
-    k->frame_empty = k->frame_entries == 0;
-    k->frame_prev_tick = k->last_change_tick;
-    if (!k->frame_empty) k->last_change_tick = k->encoder.tick();
+    k->encoder->end();
+    keep_frame(*k, to_byte_buffer(k->encoder->bytes()));
   }
+}
+
+void RoomStreams::build_interval_frame(Kind& kind, const core::Room& room) {
+  // Everything since the kind's last frame with a change, coalesced: the
+  // frames between were never made. A room that forgot removals that old
+  // (a burst of deletions) sends its kind a snapshot, which replaces state.
+  codec::FrameWriter& e = *kind.encoder;
+  e.set_kind(v1::FRAME_KIND_DELTA);
+  if (!room.changes_since(kind.last_change_tick, e)) {
+    e.set_kind(v1::FRAME_KIND_SNAPSHOT);
+    room.snapshot(e);
+  }
+  keep_frame(kind, to_byte_buffer(e.bytes()));
+}
+
+bool RoomStreams::same_tick_time(const core::Room& room, core::Tick tick,
+                                 std::int64_t unix_nanos) const {
+  return tick <= room.last_tick() &&
+         clock_.unix_nanos(room.schedule().deadline(tick)) == unix_nanos;
 }
 
 ::grpc::ByteBuffer RoomStreams::encode_once(Kind& kind, const core::Room& room,
                                             v1::FrameKind frame_kind, core::Tick since,
                                             bool* coalesced) {
   *coalesced = false;
+  codec::FrameWriter& e = *kind.encoder;
   if (frame_kind == v1::FRAME_KIND_COALESCED) {
-    kind.encoder.set_kind(v1::FRAME_KIND_COALESCED);
-    if (room.changes_since(since, kind.encoder)) {
+    e.set_kind(v1::FRAME_KIND_COALESCED);
+    if (room.changes_since(since, e)) {
       *coalesced = true;
-      return to_byte_buffer(kind.encoder.bytes());
+      return to_byte_buffer(e.bytes());
     }
     // Deletions that old are forgotten: only a snapshot is complete.
   }
-  kind.encoder.set_kind(v1::FRAME_KIND_SNAPSHOT);
-  room.snapshot(kind.encoder);
-  return to_byte_buffer(kind.encoder.bytes());
+  e.set_kind(v1::FRAME_KIND_SNAPSHOT);
+  room.snapshot(e);
+  return to_byte_buffer(e.bytes());
 }
 
 void RoomStreams::after_tick(const core::Room& room) {
@@ -179,6 +224,18 @@ void RoomStreams::after_tick(const core::Room& room) {
   prepared_.clear();
   // One reading for the tick's charges, not one per stream.
   if (limits_clock_ != nullptr) charge_now_ = limits_clock_->now();
+
+  // Kinds with a frame interval: their frame, when one is due.
+  for (const auto& kind : ticking_) {
+    if (kind->interval == 1) continue;
+    if (!kind->started) {
+      // Its streams start from snapshots at this tick or later.
+      kind->started = true;
+      kind->last_change_tick = tick_;
+    } else if (tick_ % kind->interval == 0) {
+      build_interval_frame(*kind, room);
+    }
+  }
 
   // Only new and lagging streams can need a frame built for them.
   std::vector<Subscriber> look;
@@ -213,7 +270,12 @@ void RoomStreams::after_tick(const core::Room& room) {
       watch_.push_back(std::move(s));
       continue;
     }
-    const bool snapshot = need.what == FrameStream::Need::What::kSnapshot;
+    // A new stream that resumes from a tick of this room gets what changed
+    // since then; any other new one a snapshot.
+    const bool resumes = need.what == FrameStream::Need::What::kSnapshot &&
+                         s.resume_from_tick != 0 &&
+                         same_tick_time(room, s.resume_from_tick, s.resume_tick_unix_nanos);
+    const bool snapshot = need.what == FrameStream::Need::What::kSnapshot && !resumes;
     // Paid before it is built, at the most it can hold; a stream that
     // cannot pay is looked at again next tick.
     const std::size_t most = s.kind->filter_size == 0
@@ -223,7 +285,7 @@ void RoomStreams::after_tick(const core::Room& room) {
       watch_.push_back(std::move(s));
       continue;
     }
-    const core::Tick from = snapshot ? 0 : need.since;
+    const core::Tick from = snapshot ? 0 : resumes ? s.resume_from_tick : need.since;
     auto it = std::find_if(built.begin(), built.end(), [&](const Built& b) {
       return b.kind == s.kind.get() && b.snapshot == snapshot && b.since == from;
     });
@@ -237,7 +299,7 @@ void RoomStreams::after_tick(const core::Room& room) {
                                  : FrameStream::FrameType::kSnapshot});
       it = built.end() - 1;
     }
-    prepared_.push_back({std::move(s.stream), it->frame, it->type});
+    prepared_.push_back({std::move(s.stream), it->frame, it->type, resumes || snapshot});
   }
 }
 
@@ -268,8 +330,8 @@ void RoomStreams::publish() {
   // Snapshots and catch-ups first: they cover this tick, so the tick's
   // frame is then skipped for those streams.
   for (Prepared& p : prepared_) {
-    if (p.type == FrameStream::FrameType::kSnapshot && p.stream->waiting_for_snapshot()) {
-      p.stream->start(tick_, p.frame);
+    if (p.first) {
+      p.stream->start(tick_, p.frame, p.type);
     } else {
       p.stream->offer_catch_up(tick_, p.frame, p.type);
     }
@@ -281,8 +343,11 @@ void RoomStreams::publish() {
   // heartbeats, of every kind); then the heartbeats due this tick. Copies
   // are taken under mu_ and offered without it: a write may complete
   // inline and end its stream.
-  for (const auto& kind : fan_out_.kinds) {
-    if (kind->frame_tick != tick_ || (kind->frame_empty && idle_frame_ticks_ > 0)) continue;
+  core::Tick widest = 1;  // the longest frame interval with a frame this tick
+  for (const auto& kind : ticking_) {
+    if (kind->frame_tick != tick_) continue;
+    widest = std::max(widest, kind->interval);
+    if (kind->frame_empty && idle_frame_ticks_ > 0) continue;
     sending_.clear();
     {
       std::lock_guard lock(mu_);
@@ -294,9 +359,15 @@ void RoomStreams::publish() {
     sending_.clear();
     {
       std::lock_guard lock(mu_);
-      if (!beats_.empty()) {
-        for (const Subscriber& s : beats_[tick_ % idle_frame_ticks_]) {
-          if (s.kind->frame_empty) sending_.push_back(s);
+      // A stream's turn comes every idle_frame_ticks_ ticks; one whose kind
+      // sends every N ticks takes it at the first frame at or after it.
+      const core::Tick back = std::min(widest, idle_frame_ticks_);
+      for (core::Tick j = 0; j < back && !beats_.empty(); ++j) {
+        const core::Tick phase = (tick_ + idle_frame_ticks_ - j) % idle_frame_ticks_;
+        for (const Subscriber& s : beats_[phase]) {
+          if (s.kind->frame_empty && s.kind->frame_tick == tick_ && s.kind->interval > j) {
+            sending_.push_back(s);
+          }
         }
       }
     }

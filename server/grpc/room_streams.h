@@ -2,9 +2,16 @@
 //
 // Each tick (runtime::RoomPublisher):
 //   sink()       the room reports its frame; it is encoded once per kind of
-//                subscription (object filter, Euler sequence) in use, never
-//                per subscriber; with no subscribers nothing is encoded;
-//   after_tick() under the room's lock: snapshots for new subscribers and
+//                subscription (object filter, Euler sequence, encoding and
+//                precision, frame interval) in use, never per subscriber;
+//                with no subscribers nothing is encoded. Kinds with a frame
+//                interval N > 1 are not encoded here;
+//   after_tick() under the room's lock: at ticks that are multiples of N,
+//                the frame of each kind of interval N, built from the room
+//                (Room::changes_since the kind's previous frame: what
+//                changed in between, coalesced); snapshots for new
+//                subscribers (or, for one that resumes from a tick the room
+//                still remembers, a COALESCED catch-up since it) and
 //                catch-up frames for drained lagging ones, each built once
 //                per kind of subscription and starting tick;
 //   publish()    without the room's lock: hands every stream its frame
@@ -18,7 +25,9 @@
 // makes an empty frame, which is sent only as a heartbeat, to each stream
 // once every `idle_frame_ticks` ticks (0: to every stream every tick). The
 // streams' heartbeats are spread over that interval by order of arrival, so
-// an idle tick visits 1/idle_frame_ticks of the streams, not all of them.
+// an idle tick visits 1/idle_frame_ticks of the streams, not all of them. A
+// stream of interval N gets its heartbeat at the first frame of its kind
+// at or after its turn.
 //
 // Per tick, the work is: encoding once per kind; a visit to every stream of
 // each kind whose frame has changes; the streams whose heartbeat is due;
@@ -51,7 +60,7 @@
 #include <absl/container/flat_hash_map.h>
 #include <grpcpp/grpcpp.h>
 
-#include "server/codec/frame_encoder.h"
+#include "server/codec/frame_writer.h"
 #include "server/codec/model_codec.h"
 #include "server/core/clock.h"
 #include "server/grpc/frame_stream.h"
@@ -80,6 +89,10 @@ class RoomStreams final : public runtime::RoomPublisher {
   // Subscribes `stream` with `options` (room_id already checked), its
   // frames charged to `budget` (null: not limited). False when the room was
   // closed (deleted): the caller answers NOT_FOUND.
+  // With options.resume_from_tick, the first frame is a catch-up since that
+  // tick when the room's tick has options.resume_tick_unix_nanos as its
+  // time and the room still remembers its removals since; a snapshot
+  // otherwise.
   bool add(std::shared_ptr<FrameStream> stream, const codec::SubscribeOptions& options,
            std::shared_ptr<limits::Client> budget = nullptr);
   void remove(const FrameStream* stream);
@@ -101,11 +114,14 @@ class RoomStreams final : public runtime::RoomPublisher {
     Kind(std::string key_in, std::string room_id, const codec::SubscribeOptions& options,
          codec::WallClock clock)
         : key(std::move(key_in)),
-          encoder(std::move(room_id), options.object_ids, options.euler, clock),
-          filter_size(options.object_ids.size()) {}
+          encoder(codec::make_frame_writer(std::move(room_id), options, clock)),
+          filter_size(options.object_ids.size()),
+          interval(options.frame_interval_ticks) {}
     const std::string key;
-    codec::FrameEncoder encoder;  // tick thread only
+    const std::unique_ptr<codec::FrameWriter> encoder;  // tick thread only
     const std::size_t filter_size;  // 0: every object
+    const core::Tick interval;      // frames at ticks that are multiples of it
+    bool started = false;           // tick thread: has seen a tick (interval > 1)
     // Tick thread only: the last tick's frame, its tick, whether it is
     // empty, and the tick it covers changes after: the kind's last tick
     // with a change before it (so streams that skipped empty ticks chain).
@@ -125,14 +141,18 @@ class RoomStreams final : public runtime::RoomPublisher {
     std::shared_ptr<FrameStream> stream;
     std::shared_ptr<Kind> kind;
     std::shared_ptr<limits::Client> budget;  // null: not limited
+    core::Tick resume_from_tick = 0;         // 0: starts with a snapshot
+    std::int64_t resume_tick_unix_nanos = 0;
   };
   // Reports one frame to every kind of this tick.
   class FanOut final : public core::FrameSink {
    public:
     std::vector<std::shared_ptr<Kind>> kinds;
     void begin(core::Tick tick, core::Nanos server_time) override;
-    void object(std::string_view id, const glm::quat& orientation) override;
-    void removed(std::string_view id) override;
+    void removed(std::string_view id, core::ObjectIndex index) override;
+    void indexed(core::ObjectIndex index, std::string_view id) override;
+    void object(std::string_view id, core::ObjectIndex index,
+                const glm::quat& orientation) override;
     void end() override;
   };
   // A frame prepared under the room's lock for one stream.
@@ -140,11 +160,16 @@ class RoomStreams final : public runtime::RoomPublisher {
     std::shared_ptr<FrameStream> stream;
     ::grpc::ByteBuffer frame;
     FrameStream::FrameType type;
+    bool first;  // the stream's first frame (a snapshot, or a resume's catch-up)
   };
 
   static std::string kind_key(const codec::SubscribeOptions& options);
   ::grpc::ByteBuffer encode_once(Kind& kind, const core::Room& room, v1::FrameKind frame_kind,
                                  core::Tick since, bool* coalesced);
+  // The frame of a kind of interval N > 1 at a tick that is a multiple of N.
+  void build_interval_frame(Kind& kind, const core::Room& room);
+  // Whether `room`'s tick `tick` had the wall time `unix_nanos`.
+  bool same_tick_time(const core::Room& room, core::Tick tick, std::int64_t unix_nanos) const;
   // Offers this tick's frame of s.kind to s.stream; a stream that lags is
   // remembered in watch_.
   void offer(const Subscriber& s);
@@ -169,11 +194,12 @@ class RoomStreams final : public runtime::RoomPublisher {
   core::Tick subscribed_ = 0;  // streams ever added: the next phase
 
   // Tick thread only.
-  FanOut fan_out_;
+  FanOut fan_out_;  // the kinds of interval 1
+  std::vector<std::shared_ptr<Kind>> ticking_;  // every kind of this tick
   class NullSink final : public core::FrameSink {
     void begin(core::Tick, core::Nanos) override {}
-    void object(std::string_view, const glm::quat&) override {}
-    void removed(std::string_view) override {}
+    void object(std::string_view, core::ObjectIndex, const glm::quat&) override {}
+    void removed(std::string_view, core::ObjectIndex) override {}
     void end() override {}
   } null_sink_;
   bool encoded_ = false;            // this tick's frame was encoded

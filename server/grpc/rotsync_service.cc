@@ -476,6 +476,12 @@ absl::StatusOr<Rooms::Room> RotsyncService::subscription_room(
                                  options.room_id + "'");
     }
   }
+  const core::Tick last = room->hub->room.last_tick();
+  if (options.resume_from_tick > last) {
+    return absl::InvalidArgumentError(
+        "resume_from_tick: " + std::to_string(options.resume_from_tick) + " is after room '" +
+        options.room_id + "''s last tick, " + std::to_string(last));
+  }
   return room;
 }
 

@@ -46,9 +46,9 @@ std::vector<std::string> removed_of(const v1::Frame& f) {
 TEST(FrameEncoder, EncodesAFrame) {
   FrameEncoder e("lobby", {}, std::nullopt, WallClock{1'700'000'000'000'000'000});
   e.begin(5, core::Nanos(2'500'000'001));
-  e.object("a", about_y_90());
-  e.object("b", glm::quat(1, 0, 0, 0));
-  e.removed("gone");
+  e.object("a", 0, about_y_90());
+  e.object("b", 0, glm::quat(1, 0, 0, 0));
+  e.removed("gone", 0);
   e.end();
   EXPECT_EQ(e.tick(), 5u);
   EXPECT_EQ(e.object_count(), 2u);
@@ -77,9 +77,9 @@ TEST(FrameEncoder, BytesAreAlsoASyncResponse) {
   FrameEncoder e("r", {}, math::EulerSequence::parse("YXZ").value(), WallClock{});
   e.set_kind(v1::FRAME_KIND_SNAPSHOT);
   e.begin(9, core::Nanos(123));
-  e.object("a", about_x_90());
-  e.object("\xC3\xA9t\xC3\xA9", about_y_90());
-  e.removed("x");
+  e.object("a", 0, about_x_90());
+  e.object("\xC3\xA9t\xC3\xA9", 0, about_y_90());
+  e.removed("x", 0);
   e.end();
 
   const v1::SubscribeResponse sub = decode(e);
@@ -126,12 +126,12 @@ TEST(FrameEncoder, TheLargestAndSmallestHeadsAreExact) {
       f->set_kind(c.kind);
       for (int i = 0; i < objects; ++i) {
         const std::string id = "o" + std::to_string(i);
-        e.object(id, about_y_90());
+        e.object(id, 0, about_y_90());
         v1::ObjectState* s = f->add_objects();
         s->set_object_id(id);
         to_proto(about_y_90(), s->mutable_orientation());
       }
-      e.removed("gone");
+      e.removed("gone", 0);
       f->add_removed_object_ids("gone");
       e.end();
       std::string expected;
@@ -162,13 +162,13 @@ TEST(FrameEncoder, ReuseLeavesNothingOfThePreviousFrame) {
   FrameEncoder reused("r", {}, math::EulerSequence::parse("xyz").value(),
                       WallClock{10});
   reused.begin(1, core::Nanos(1));
-  for (int i = 0; i < 50; ++i) reused.object("object-" + std::to_string(i), about_y_90());
-  for (int i = 0; i < 20; ++i) reused.removed("removed-" + std::to_string(i));
+  for (int i = 0; i < 50; ++i) reused.object("object-" + std::to_string(i), 0, about_y_90());
+  for (int i = 0; i < 20; ++i) reused.removed("removed-" + std::to_string(i), 0);
   reused.end();
 
   const auto second = [](FrameEncoder& e) {
     e.begin(2, core::Nanos(2));
-    e.object("z", about_x_90());
+    e.object("z", 0, about_x_90());
     e.end();
   };
   second(reused);
@@ -200,8 +200,8 @@ TEST(FrameEncoder, FilterKeepsOnlyTheNamedObjects) {
   EXPECT_FALSE(e.wants("\xC3"));
 
   e.begin(1, core::Nanos(0));
-  for (const char* id : {"d", "a", "b", "c", "\xC3\xA9", "bb"}) e.object(id, about_y_90());
-  for (const char* id : {"e", "b", "a"}) e.removed(id);
+  for (const char* id : {"d", "a", "b", "c", "\xC3\xA9", "bb"}) e.object(id, 0, about_y_90());
+  for (const char* id : {"e", "b", "a"}) e.removed(id, 0);
   e.end();
   const v1::Frame f = decode(e).frame();
   // In the order reported, not sorted.
@@ -222,9 +222,9 @@ TEST(FrameEncoder, EulerAnglesInDegrees) {
   FrameEncoder e("r", {}, yxz, WallClock{});
   const glm::quat tilted = glm::normalize(glm::quat(0.9f, 0.1f, 0.3f, -0.2f));
   e.begin(1, core::Nanos(0));
-  e.object("yaw", about_y_90());
-  e.object("pitch", about_x_90());  // YXZ's middle axis at 90: gimbal lock
-  e.object("tilted", tilted);
+  e.object("yaw", 0, about_y_90());
+  e.object("pitch", 0, about_x_90());  // YXZ's middle axis at 90: gimbal lock
+  e.object("tilted", 0, tilted);
   e.end();
   const v1::Frame f = decode(e).frame();
   ASSERT_EQ(f.objects_size(), 3);
@@ -260,7 +260,7 @@ TEST(FrameEncoder, EulerAnglesInDegrees) {
 TEST(FrameEncoder, EulerNamesTheSequenceAsAsked) {
   FrameEncoder e("r", {}, math::EulerSequence::parse("zxz").value(), WallClock{});
   e.begin(1, core::Nanos(0));
-  e.object("a", about_x_90());
+  e.object("a", 0, about_x_90());
   e.end();
   const v1::SubscribeResponse r = decode(e);
   const v1::EulerAngles& a = r.frame().objects(0).euler();
@@ -347,7 +347,7 @@ TEST(FrameEncoder, BytesEqualProtobufsOwnSerialisation) {
     const int removals = small(rng);
     for (int i = 0; i < removals; ++i) {
       const std::string id = "gone-" + std::to_string(i);
-      e.removed(id);
+      e.removed(id, 0);
       f->add_removed_object_ids(id);
     }
     const int objects = small(rng) * (trial % 5);
@@ -361,7 +361,7 @@ TEST(FrameEncoder, BytesEqualProtobufsOwnSerialisation) {
         case 3: q = about_x_90(); break;                   // YXZ: gimbal lock (pitch 90)
         default: q = glm::normalize(q);
       }
-      e.object(id, q);
+      e.object(id, 0, q);
       v1::ObjectState* s = f->add_objects();
       s->set_object_id(id);
       to_proto(q, s->mutable_orientation());

@@ -190,8 +190,8 @@ TEST(ObjectToProto, EveryField) {
 class NullSink final : public core::FrameSink {
  public:
   void begin(core::Tick, core::Nanos) override {}
-  void object(std::string_view, const glm::quat&) override {}
-  void removed(std::string_view) override {}
+  void object(std::string_view, core::ObjectIndex, const glm::quat&) override {}
+  void removed(std::string_view, core::ObjectIndex) override {}
   void end() override {}
 };
 

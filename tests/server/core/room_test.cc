@@ -27,18 +27,39 @@ struct Frame {
   Nanos time{0};
   std::map<std::string, Quat> objects;
   std::vector<std::string> removed;
+  std::map<std::string, ObjectIndex> object_indexes;   // as object() reported them
+  std::map<std::string, ObjectIndex> removed_indexes;  // as removed() reported them
+  std::map<ObjectIndex, std::string> indexed;          // indexed()
+  bool order_kept = true;  // removed, then indexed, then objects
+  int phase = 0;
 };
 
 class RecordingSink : public FrameSink {
  public:
   void begin(Tick tick, Nanos server_time) override {
-    frames.push_back(Frame{tick, server_time, {}, {}});
+    Frame f;
+    f.tick = tick;
+    f.time = server_time;
+    frames.push_back(std::move(f));
   }
-  void object(std::string_view id, const glm::quat& q) override {
+  void object(std::string_view id, ObjectIndex index, const glm::quat& q) override {
+    step(2);
     frames.back().objects[std::string(id)] = Quat(q);
+    frames.back().object_indexes[std::string(id)] = index;
   }
-  void removed(std::string_view id) override {
+  void removed(std::string_view id, ObjectIndex index) override {
+    step(0);
     frames.back().removed.emplace_back(id);
+    frames.back().removed_indexes[std::string(id)] = index;
+  }
+  void indexed(ObjectIndex index, std::string_view id) override {
+    step(1);
+    frames.back().indexed[index] = std::string(id);
+  }
+  void step(int phase) {
+    Frame& f = frames.back();
+    if (phase < f.phase) f.order_kept = false;
+    f.phase = phase;
   }
   void end() override {}
   const Frame& last() const { return frames.back(); }
@@ -719,6 +740,94 @@ TEST_F(RoomTest, TicksOnTheScheduleWithASimulatedClock) {
   EXPECT_EQ(t4->tick, 4u);
   EXPECT_EQ(t4->missed, 2u);
   EXPECT_NEAR(angle_between(before, r.get_object("a")->orientation), 1.0 / 50, 1e-6);
+}
+
+}  // namespace
+}  // namespace rotsync::core
+
+namespace rotsync::core {
+namespace {
+
+class RoomIndexTest : public ::testing::Test {
+ protected:
+  Room room{"arena", kHz, Nanos(0), RoomLimits{.removal_log = 64}};
+  RecordingSink sink;
+  Tick next = 1;
+
+  const Frame& tick() {
+    room.run_tick(next, Nanos(static_cast<std::int64_t>(next) * 16'666'667), 0, sink);
+    ++next;
+    return sink.last();
+  }
+  void create(const std::string& id, double speed = 1.0) {
+    ASSERT_TRUE(room.create_object({id, identity(), speed, "", std::nullopt}).ok());
+  }
+  ObjectIndex index(const std::string& id) { return *room.index_of(id); }
+};
+
+TEST_F(RoomIndexTest, IndexesAreStableAndTheSmallestFreeOneIsGivenFirst) {
+  for (const char* id : {"a", "b", "c", "d"}) create(id);
+  EXPECT_EQ(index("a"), 0u);
+  EXPECT_EQ(index("d"), 3u);
+  ASSERT_TRUE(room.delete_object("c").ok());
+  ASSERT_TRUE(room.delete_object("a").ok());
+  // "d" moved into a's slot (swap removal) but keeps its index.
+  EXPECT_EQ(index("d"), 3u);
+  EXPECT_EQ(index("b"), 1u);
+  create("e");
+  create("f");
+  create("g");
+  EXPECT_EQ(index("e"), 0u);
+  EXPECT_EQ(index("f"), 2u);
+  EXPECT_EQ(index("g"), 4u);
+  EXPECT_EQ(room.index_of("a").status().code(), absl::StatusCode::kNotFound);
+}
+
+TEST_F(RoomIndexTest, AFrameIndexesItsNewObjectsBetweenRemovalsAndObjects) {
+  create("a");
+  create("b");
+  tick();
+  ASSERT_TRUE(room.delete_object("a").ok());
+  create("c");  // takes a's index in the same tick
+  // Created and given a target in the same tick: it turns, and is still
+  // indexed in this frame.
+  create("d");
+  ASSERT_TRUE(room.enqueue({"d", AbsoluteTarget{about_y(90)}}).ok());
+  const Frame& f = tick();
+  EXPECT_TRUE(f.order_kept);
+  EXPECT_EQ(f.removed_indexes.at("a"), 0u);
+  EXPECT_EQ(f.indexed, (std::map<ObjectIndex, std::string>{{0, "c"}, {2, "d"}}));
+  EXPECT_EQ(f.object_indexes.at("c"), 0u);
+  EXPECT_EQ(f.object_indexes.at("d"), 2u);
+  EXPECT_FALSE(f.object_indexes.contains("b"));  // at rest, known: not indexed again
+  // The next frame indexes nothing: d still turns, under the index it had.
+  const Frame& g = tick();
+  EXPECT_TRUE(g.indexed.empty());
+  EXPECT_EQ(g.object_indexes.at("d"), 2u);
+}
+
+TEST_F(RoomIndexTest, SnapshotsAndCatchUpsIndexEveryObjectTheyCarry) {
+  for (const char* id : {"a", "b", "c"}) create(id);
+  tick();
+  const Tick seen = room.last_tick();
+  ASSERT_TRUE(room.delete_object("a").ok());
+  ASSERT_TRUE(room.enqueue({"c", AbsoluteTarget{about_y(1)}}).ok());
+  tick();
+  create("d");
+  tick();
+
+  room.snapshot(sink);
+  const Frame& s = sink.last();
+  EXPECT_TRUE(s.order_kept);
+  EXPECT_EQ(s.indexed, (std::map<ObjectIndex, std::string>{{0, "d"}, {1, "b"}, {2, "c"}}));
+
+  ASSERT_TRUE(room.changes_since(seen, sink));
+  const Frame& c = sink.last();
+  EXPECT_TRUE(c.order_kept);
+  EXPECT_EQ(c.removed_indexes, (std::map<std::string, ObjectIndex>{{"a", 0}}));
+  // d was created since: indexed; c existed (its index is known) and turned.
+  EXPECT_EQ(c.indexed, (std::map<ObjectIndex, std::string>{{0, "d"}}));
+  EXPECT_EQ(c.object_indexes, (std::map<std::string, ObjectIndex>{{"c", 2}, {"d", 0}}));
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include "server/grpc/frame_stream.h"
 #include "server/grpc/room_streams.h"
 #include "server/limits/client_limits.h"
+#include "rotsync/wire/compact.h"
 
 namespace rotsync::grpc_service {
 namespace {
@@ -93,10 +94,15 @@ class RoomStreamsTest : public ::testing::Test {
   std::shared_ptr<FrameStream> subscribe(FakeWriter& w, std::vector<std::string> ids = {},
                                          std::size_t max_queued = 2,
                                          std::shared_ptr<limits::Client> budget = nullptr) {
-    auto s = std::make_shared<FrameStream>(&w, max_queued, nullptr);
     codec::SubscribeOptions o;
     o.room_id = "r";
     o.object_ids = std::move(ids);
+    return subscribe_with(w, o, max_queued, std::move(budget));
+  }
+  std::shared_ptr<FrameStream> subscribe_with(FakeWriter& w, const codec::SubscribeOptions& o,
+                                              std::size_t max_queued = 2,
+                                              std::shared_ptr<limits::Client> budget = nullptr) {
+    auto s = std::make_shared<FrameStream>(&w, max_queued, nullptr);
     EXPECT_TRUE(streams.add(s, o, std::move(budget)));
     return s;
   }
@@ -432,6 +438,144 @@ TEST_F(RoomStreamsTest, ASnapshotWaitsForItsBudget) {
   ASSERT_EQ(w.frames.size(), 1u);
   EXPECT_EQ(w.frames[0].kind(), v1::FRAME_KIND_SNAPSHOT);
   EXPECT_EQ(w.frames[0].objects_size(), 3);
+}
+
+}  // namespace
+}  // namespace rotsync::grpc_service
+
+namespace rotsync::grpc_service {
+namespace {
+
+// The orientation each object has after applying `frames` (PROTO) in order.
+std::map<std::string, math::Quat> state_of(const std::vector<v1::Frame>& frames) {
+  std::map<std::string, math::Quat> state;
+  for (const v1::Frame& f : frames) {
+    if (f.kind() == v1::FRAME_KIND_SNAPSHOT) state.clear();
+    for (const std::string& id : f.removed_object_ids()) state.erase(id);
+    for (const v1::ObjectState& o : f.objects()) {
+      state[o.object_id()] = math::quat_xyzw(o.orientation().x(), o.orientation().y(),
+                                             o.orientation().z(), o.orientation().w());
+    }
+  }
+  return state;
+}
+
+TEST_F(RoomStreamsTest, AFrameIntervalSendsOnlyAtItsMultiplesWithEverythingSince) {
+  FakeWriter every, third;
+  auto e = subscribe(every);
+  codec::SubscribeOptions o;
+  o.room_id = "r";
+  o.frame_interval_ticks = 3;
+  auto t = subscribe_with(third, o);
+  tick();  // snapshots
+  turn_all(30);
+  for (int i = 0; i < 12; ++i) {
+    every.drain(*e);
+    third.drain(*t);
+    if (i == 5) {
+      ASSERT_TRUE(room.delete_object("b").ok());
+    }
+    tick();
+  }
+  every.drain(*e);
+  third.drain(*t);
+  ASSERT_GE(third.frames.size(), 4u);
+  EXPECT_EQ(third.frames[0].kind(), v1::FRAME_KIND_SNAPSHOT);
+  for (std::size_t i = 1; i < third.frames.size(); ++i) {
+    EXPECT_EQ(third.frames[i].tick() % 3, 0u) << i;
+    EXPECT_EQ(third.frames[i].kind(), v1::FRAME_KIND_DELTA);
+  }
+  // Fewer frames, the same state: what the every-tick stream saw by then.
+  EXPECT_EQ(third.frames.size(), 5u);  // the snapshot at tick 1, ticks 3, 6, 9, 12
+  const auto all = state_of(every.frames);
+  const auto sparse = state_of(third.frames);
+  ASSERT_EQ(all.size(), 2u);
+  ASSERT_EQ(sparse.size(), 2u);
+  for (const auto& [id, q] : all) EXPECT_EQ(sparse.at(id), q) << id;
+}
+
+TEST_F(RoomStreamsTest, AResumedStreamStartsWithWhatChangedSinceItsTick) {
+  FakeWriter first;
+  auto f = subscribe(first);
+  tick();
+  tick();
+  first.drain(*f);
+  const v1::Frame held = first.frames.back();
+  ASSERT_TRUE(room.enqueue({"a", core::AbsoluteTarget{about_y(20)}}).ok());
+  for (int i = 0; i < 3; ++i) tick();
+
+  codec::SubscribeOptions o;
+  o.room_id = "r";
+  o.resume_from_tick = held.tick();
+  o.resume_tick_unix_nanos =
+      held.server_time().seconds() * 1'000'000'000 + held.server_time().nanos();
+  FakeWriter resumed, stranger;
+  auto r = subscribe_with(resumed, o);
+  codec::SubscribeOptions wrong_time = o;
+  wrong_time.resume_tick_unix_nanos += 1;  // another room's tick with that number
+  auto x = subscribe_with(stranger, wrong_time);
+  tick();
+  ASSERT_EQ(resumed.frames.size(), 1u);
+  EXPECT_EQ(resumed.frames[0].kind(), v1::FRAME_KIND_COALESCED);
+  ASSERT_EQ(resumed.frames[0].objects_size(), 1);  // only "a" moved
+  EXPECT_EQ(resumed.frames[0].objects(0).object_id(), "a");
+  ASSERT_EQ(stranger.frames.size(), 1u);
+  EXPECT_EQ(stranger.frames[0].kind(), v1::FRAME_KIND_SNAPSHOT);
+  EXPECT_EQ(stranger.frames[0].objects_size(), 3);
+  // Then deltas, as for any stream.
+  resumed.drain(*r);
+  tick();
+  resumed.drain(*r);
+  ASSERT_EQ(resumed.frames.size(), 2u);
+  EXPECT_EQ(resumed.frames[1].kind(), v1::FRAME_KIND_DELTA);
+}
+
+TEST_F(RoomStreamsTest, CompactAndProtoStreamsOfOneRoomAgreeWithinTheBound) {
+  FakeWriter proto, compact;
+  auto p = subscribe(proto);
+  codec::SubscribeOptions o;
+  o.room_id = "r";
+  o.encoding = codec::SubscribeOptions::Encoding::kCompact;
+  o.component_bits = 10;
+  auto c = subscribe_with(compact, o);
+  tick();
+  turn_all(45);
+  for (int i = 0; i < 4; ++i) {
+    proto.drain(*p);
+    compact.drain(*c);
+    tick();
+  }
+  proto.drain(*p);
+  compact.drain(*c);
+  ASSERT_EQ(compact.frames.size(), proto.frames.size());
+  std::map<std::uint32_t, std::string> table;
+  for (std::size_t i = 0; i < compact.frames.size(); ++i) {
+    const v1::Frame& f = compact.frames[i];
+    ASSERT_TRUE(f.has_compact());
+    EXPECT_EQ(f.objects_size(), 0);
+    EXPECT_EQ(f.compact().component_bits(), 10u);
+    EXPECT_EQ(f.tick(), proto.frames[i].tick());
+    // 3 objects of 32 bits each, all turning (and in the snapshot).
+    EXPECT_EQ(f.compact().orientations().size(), 12u);
+    for (const auto& entry : f.compact().index_entries()) table[entry.index()] = entry.object_id();
+    std::vector<std::uint32_t> changed;
+    ASSERT_TRUE(wire::read_index_list(f.compact().changed(), 100, changed, nullptr));
+    ASSERT_EQ(changed.size(), 3u);
+    std::map<std::string, math::Quat> reference;
+    for (const v1::ObjectState& state : proto.frames[i].objects()) {
+      reference[state.object_id()] = math::quat_xyzw(state.orientation().x(), state.orientation().y(),
+                                                 state.orientation().z(), state.orientation().w());
+    }
+    wire::BitReader bits(f.compact().orientations());
+    for (const std::uint32_t index : changed) {
+      const auto q = wire::get_orientation(bits, 10);
+      ASSERT_TRUE(q.has_value());
+      const math::Quat expected = reference.at(table.at(index));
+      EXPECT_LE(math::angle_between(*q, expected), wire::max_error_rad(10)) << index;
+    }
+  }
+  EXPECT_EQ(compact.frames[0].compact().index_entries_size(), 3);
+  EXPECT_EQ(compact.frames[1].compact().index_entries_size(), 0);
 }
 
 }  // namespace

@@ -436,8 +436,8 @@ class NullPublisher : public runtime::RoomPublisher, public core::FrameSink {
   void close() override {}
   std::size_t subscriber_count() const override { return 0; }
   void begin(core::Tick, core::Nanos) override {}
-  void object(std::string_view, const glm::quat&) override {}
-  void removed(std::string_view) override {}
+  void object(std::string_view, core::ObjectIndex, const glm::quat&) override {}
+  void removed(std::string_view, core::ObjectIndex) override {}
   void end() override {}
 };
 

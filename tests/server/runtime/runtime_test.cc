@@ -23,8 +23,8 @@ class RecordingPublisher : public RoomPublisher, public core::FrameSink {
   core::FrameSink& sink() override { return *this; }
   void after_tick(const core::Room& room) override { after_tick_ticks.push_back(room.last_tick()); }
   void begin(core::Tick tick, core::Nanos) override { current_tick = tick; objects = 0; }
-  void object(std::string_view, const glm::quat&) override { ++objects; }
-  void removed(std::string_view) override {}
+  void object(std::string_view, core::ObjectIndex, const glm::quat&) override { ++objects; }
+  void removed(std::string_view, core::ObjectIndex) override {}
   void end() override {}
   void publish() override {
     std::lock_guard lock(mu);

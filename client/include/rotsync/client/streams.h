@@ -23,6 +23,7 @@
 //     math::Quat (double); Euler angles, when asked for, are in degrees.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -46,8 +47,26 @@ struct SubscribeOptions {
   // created later.
   std::vector<std::string> object_ids;
   // Also send each orientation as Euler angles in this sequence ("YXZ"
-  // intrinsic, "xyz" extrinsic), in degrees; empty for none.
+  // intrinsic, "xyz" extrinsic), in degrees; empty for none. kProto only.
   std::string euler_sequence;
+  // A frame only at ticks that are multiples of this (0 or 1: every tick
+  // that changed something), with everything changed since the previous
+  // one: 3 at 60 Hz is 20 frames a second.
+  std::uint32_t frame_interval_ticks = 1;
+  // kCompact: objects by room index and orientations quantised to within
+  // max_error_deg of the server's (0: 0.3 degrees), about 4 bytes per
+  // object instead of about 33. Frames are decoded here: the caller sees
+  // the same Frame values, with Frame::max_error_deg set. A frame that
+  // cannot be decoded ends the stream with DATA_LOSS.
+  FrameEncoding encoding = FrameEncoding::kProto;
+  double max_error_deg = 0;
+  // Resume after a reconnect: the tick and server_time of the last frame
+  // applied from a previous stream with the same options (RoomState keeps
+  // both). The first frame is then COALESCED (what changed since; apply it
+  // to the state kept) when the server still can, else a SNAPSHOT. kProto
+  // only (the server refuses a COMPACT resume with INVALID_ARGUMENT).
+  std::uint64_t resume_from_tick = 0;
+  std::chrono::system_clock::time_point resume_tick_time{};
 };
 
 // A blocking reader of a room's frames: a snapshot first, then one frame per

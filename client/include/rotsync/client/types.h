@@ -107,7 +107,14 @@ struct Frame {
   FrameKind kind = FrameKind::kUnspecified;
   std::vector<ObjectState> objects;             // created or changed
   std::vector<std::string> removed_object_ids;  // deleted since last frame
+  // COMPACT frames: the bits per component the server chose and the bound
+  // it guarantees on every orientation's error; 0 for PROTO frames.
+  int component_bits = 0;
+  double max_error_deg = 0;
 };
+
+// How a subscription's frames travel (rotsync.v1.FrameEncoding).
+enum class FrameEncoding { kProto, kCompact };
 
 // A gRPC health check's answer (grpc.health.v1.HealthCheckResponse).
 enum class HealthStatus { kUnknown, kServing, kNotServing, kServiceUnknown };

@@ -1,4 +1,4 @@
-// The few pieces of protobuf's wire format that FrameEncoder writes by hand
+// The few pieces of protobuf's wire format that rotsync's encoders write by hand
 // (https://protobuf.dev/programming-guides/encoding/): varints, tags,
 // little-endian fixed-width numbers, length-delimited fields.
 //
@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-namespace rotsync::codec::wire {
+namespace rotsync::wire {
 
 static_assert(std::endian::native == std::endian::little,
               "fixed-width fields are copied as they are in memory");
@@ -38,16 +38,19 @@ inline void put_varint(std::string& out, std::uint64_t v) {
   out.append(buf, n);
 }
 
+// Writes v at p, which has room for varint_size(v) bytes; returns the end.
+inline char* put_varint_raw(char* p, std::uint64_t v) noexcept {
+  while (v >= 0x80) {
+    *p++ = static_cast<char>((v & 0x7f) | 0x80);
+    v >>= 7;
+  }
+  *p++ = static_cast<char>(v);
+  return p;
+}
+
 // Field numbers here are below 16: a tag is one byte.
 constexpr char tag(std::uint32_t field, WireType type) noexcept {
   return static_cast<char>((field << 3) | type);
-}
-
-inline void put_fixed32(std::string& out, std::uint32_t field, float v) {
-  char buf[5];
-  buf[0] = tag(field, kFixed32);
-  std::memcpy(buf + 1, &v, 4);
-  out.append(buf, 5);
 }
 
 inline void put_fixed64(std::string& out, std::uint32_t field, double v) {
@@ -73,4 +76,4 @@ inline void put_bytes(std::string& out, std::uint32_t field, std::string_view by
 inline bool is_default(float v) noexcept { return std::bit_cast<std::uint32_t>(v) == 0; }
 inline bool is_default(double v) noexcept { return std::bit_cast<std::uint64_t>(v) == 0; }
 
-}  // namespace rotsync::codec::wire
+}  // namespace rotsync::wire

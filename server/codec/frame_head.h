@@ -1,0 +1,20 @@
+// The fields every encoded frame starts with (rotsync.v1.Frame's room_id,
+// tick, server_time and kind), written as protobuf writes them: field
+// order, proto3 defaults omitted, server_time always present. Shared by
+// the PROTO and COMPACT encoders. Pure; thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "rotsync/v1/rotsync.pb.h"
+#include "server/core/tick_schedule.h"
+
+namespace rotsync::codec {
+
+// Appends the head to `out`; at most 40 bytes plus the room id's.
+void put_frame_head(std::string& out, std::string_view room_id, core::Tick tick,
+                    std::int64_t unix_nanos, v1::FrameKind kind);
+
+}  // namespace rotsync::codec
