@@ -8,6 +8,7 @@ const { Target } = require('./src/target');
 const { RotsyncError } = require('./src/errors');
 const { RoomState } = require('./src/room_state');
 const { FrameStream, SyncStream, TargetPusher } = require('./src/streams');
+const { CompactDecoder, CompactFrameError } = require('./src/compact');
 const { DEFAULT_PROTO_ROOT } = require('./src/proto');
 const { PlaintextTokenError, isLoopbackTarget, tlsFiles } = require('./src/auth');
 
@@ -16,6 +17,12 @@ const FrameKind = Object.freeze({
   SNAPSHOT: 'FRAME_KIND_SNAPSHOT',
   DELTA: 'FRAME_KIND_DELTA',
   COALESCED: 'FRAME_KIND_COALESCED',
+});
+
+// SubscribeRequest.encoding values (the options also take 'proto', 'compact').
+const FrameEncoding = Object.freeze({
+  PROTO: 'FRAME_ENCODING_PROTO',
+  COMPACT: 'FRAME_ENCODING_COMPACT',
 });
 
 module.exports = {
@@ -27,6 +34,9 @@ module.exports = {
   tlsFiles,
   isLoopbackTarget,
   FrameKind,
+  FrameEncoding,
+  CompactDecoder,
+  CompactFrameError,
   // gRPC status codes by name (Status.NOT_FOUND === 5), to compare with err.code.
   Status: grpc.status,
   FrameStream,

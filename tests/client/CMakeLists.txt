@@ -23,6 +23,21 @@ rotsync_warnings(rotsync_client_convert_test)
 gtest_discover_tests(rotsync_client_convert_test
   PROPERTIES LABELS "unit" TIMEOUT 60)
 
+# The COMPACT decoder on the shared golden vectors (tests/data/wire), and
+# malformed frames (no server; label "unit").
+find_package(nlohmann_json CONFIG REQUIRED)
+add_executable(rotsync_client_compact_test compact_decoder_test.cc)
+target_include_directories(rotsync_client_compact_test PRIVATE
+  ${PROJECT_SOURCE_DIR}/client/src)
+target_link_libraries(rotsync_client_compact_test PRIVATE
+  rotsync::client rotsync::proto rotsync::wire nlohmann_json::nlohmann_json gRPC::grpc++
+  GTest::gtest_main)
+target_compile_definitions(rotsync_client_compact_test PRIVATE
+  ROTSYNC_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/data/wire")
+rotsync_warnings(rotsync_client_compact_test)
+gtest_discover_tests(rotsync_client_compact_test
+  PROPERTIES LABELS "unit" TIMEOUT 60)
+
 add_executable(rotsync_client_room_state_test room_state_test.cc)
 target_link_libraries(rotsync_client_room_state_test PRIVATE
   rotsync::client GTest::gtest_main)

@@ -9,7 +9,9 @@ const {
   PlaintextTokenError, tokenSource, callMetadata, awaitingMetadata, isThenable, isLoopbackTarget,
 } = require('./auth');
 const { quaternion4, vector3, objectTargets } = require('./target');
-const { FrameStream, SyncStream, TargetPusher } = require('./streams');
+const {
+  FrameStream, SyncStream, TargetPusher, subscribeRequest,
+} = require('./streams');
 
 const DEFAULT_TIMEOUT_MS = 30000;
 
@@ -277,33 +279,59 @@ class RotsyncClient {
   /**
    * The room's frames, as an async iterator: a SNAPSHOT first, then a
    * DELTA (or COALESCED) frame per tick with changes (and heartbeats).
-   * options: {objectIds, eulerSequence, highWaterMark}.
+   *
+   * @param {string} roomId
+   * @param {object} [options]
+   * @param {string[]} [options.objectIds] only these objects (default: all,
+   *   including later ones)
+   * @param {string} [options.eulerSequence] e.g. 'YXZ': each state also
+   *   carries euler, in degrees (PROTO only)
+   * @param {number} [options.frameIntervalTicks] a frame only at ticks that
+   *   are multiples of this (0 or 1: every tick with a change), carrying
+   *   every change since the stream's previous frame; at most 240
+   * @param {'proto'|'compact'|string|number} [options.encoding] 'proto'
+   *   (default) or 'compact' (or a FrameEncoding name or number); COMPACT
+   *   frames are decoded into the same frames, plus componentBits and
+   *   maxErrorDeg
+   * @param {number} [options.maxErrorDeg] COMPACT only: the largest error,
+   *   in degrees, orientations may have (0: 0.3)
+   * @param {number|string} [options.resumeFromTick] with resumeTickTime:
+   *   the tick and serverTime of the last frame this client applied from a
+   *   previous stream with the same options (stream.lastFrame, if every
+   *   frame read was applied), for a COALESCED first frame (what changed
+   *   since) instead of a SNAPSHOT when the server can; keep the RoomState.
+   *   PROTO only: the server refuses a COMPACT resume (INVALID_ARGUMENT)
+   * @param {{seconds: number|string, nanos: number}} [options.resumeTickTime]
+   * @param {number} [options.highWaterMark] frames buffered before the
+   *   client stops reading (default 64)
    */
-  subscribe(roomId, { objectIds = [], eulerSequence = '', highWaterMark } = {}) {
+  subscribe(roomId, options = {}) {
     if (this._closed) throw new Error('RotsyncClient is closed');
-    const request = { roomId, objectIds, eulerSequence };
-    const call = this._startCall((md, options) => this._stub.subscribe(request, md, options));
+    const request = subscribeRequest(roomId, options);
+    const call = this._startCall((md, callOptions) => this._stub.subscribe(request, md, callOptions));
     return this._track(new FrameStream(call, {
-      highWaterMark,
+      highWaterMark: options.highWaterMark,
       onDone: (stream) => this._streams.delete(stream),
     }));
   }
 
   /**
-   * A Sync stream. With roomId it subscribes at once; without, call
-   * subscribe(roomId, options) first.
+   * A Sync stream. With roomId it subscribes at once (options as for
+   * subscribe()); without, call stream.subscribe(roomId, options) first.
    */
-  sync(roomId, { objectIds = [], eulerSequence = '', highWaterMark } = {}) {
+  sync(roomId, options = {}) {
     if (this._closed) throw new Error('RotsyncClient is closed');
-    const call = this._startCall((md, options) => this._stub.sync(md, options));
+    // Checked before the call starts, as subscribe() does.
+    if (roomId !== undefined) subscribeRequest(roomId, options);
+    const call = this._startCall((md, callOptions) => this._stub.sync(md, callOptions));
     const stream = this._track(new SyncStream(call, {
-      highWaterMark,
+      highWaterMark: options.highWaterMark,
       onDone: (s) => this._streams.delete(s),
       tokenSource: this._token,
     }));
     if (roomId !== undefined) {
       // A failed write also ends the call; the iterator reports that.
-      stream.subscribe(roomId, { objectIds, eulerSequence }).catch(() => {});
+      stream.subscribe(roomId, options).catch(() => {});
     }
     return stream;
   }

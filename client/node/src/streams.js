@@ -4,13 +4,62 @@
 // grpc-js reports the end of every call once, with its 'status' event (OK or
 // not); that event, not 'error', is what these classes wait for, so an
 // ended call never leaves a rejected promise that nobody awaits.
+//
+// COMPACT frames are decoded as they are handed out (next(), `for await`),
+// by the stream's CompactDecoder, so its index table is always that of the
+// last frame read, and a malformed frame fails the read it would have been
+// handed out by.
 
 const grpc = require('@grpc/grpc-js');
 const { RotsyncError, toRotsyncError } = require('./errors');
 const { objectTargets } = require('./target');
 const { checkToken, isThenable } = require('./auth');
+const { CompactDecoder } = require('./compact');
 
 const DEFAULT_HIGH_WATER_MARK = 64;
+
+const ENCODINGS = new Map([
+  ['unspecified', 'FRAME_ENCODING_UNSPECIFIED'],
+  ['proto', 'FRAME_ENCODING_PROTO'],
+  ['compact', 'FRAME_ENCODING_COMPACT'],
+]);
+const ENCODING_NUMBERS = ['FRAME_ENCODING_UNSPECIFIED', 'FRAME_ENCODING_PROTO', 'FRAME_ENCODING_COMPACT'];
+
+/** FrameEncoding's name from 'proto', 'compact' (any case), its enum name or number; default unspecified. */
+function frameEncoding(value) {
+  if (value === undefined || value === null) return 'FRAME_ENCODING_UNSPECIFIED';
+  if (typeof value === 'string') {
+    const name = ENCODINGS.get(value.toLowerCase().replace(/^frame_encoding_/, ''));
+    if (name) return name;
+  } else if (Number.isInteger(value) && ENCODING_NUMBERS[value]) {
+    return ENCODING_NUMBERS[value];
+  }
+  throw new TypeError("encoding must be 'proto' or 'compact' (or a FrameEncoding), not "
+    + `${JSON.stringify(value)}`);
+}
+
+/**
+ * The SubscribeRequest of subscribe() and sync() (the options are
+ * documented at RotsyncClient.subscribe). The server checks the values;
+ * this only checks what the request could not carry: the encoding's name
+ * and the time's shape.
+ */
+function subscribeRequest(roomId, {
+  objectIds = [], eulerSequence = '', frameIntervalTicks = 0, encoding, maxErrorDeg = 0,
+  resumeFromTick = 0, resumeTickTime,
+} = {}) {
+  const request = {
+    roomId, objectIds, eulerSequence, frameIntervalTicks, encoding: frameEncoding(encoding),
+    maxErrorDeg, resumeFromTick,
+  };
+  if (resumeTickTime !== undefined && resumeTickTime !== null) {
+    if (typeof resumeTickTime !== 'object' || resumeTickTime.seconds === undefined) {
+      throw new TypeError('resumeTickTime must be a frame\'s serverTime, {seconds, nanos}');
+    }
+    request.resumeTickTime = { seconds: resumeTickTime.seconds, nanos: resumeTickTime.nanos || 0 };
+  }
+  return request;
+}
 
 function statusError(status) {
   const err = new RotsyncError(status.code, status.details, status.metadata);
@@ -23,11 +72,19 @@ function statusError(status) {
  * The frames of a Subscribe or Sync call, as an async iterator. Breaking out
  * of `for await` (or calling cancel()) cancels the call; a call the server
  * ends with an error makes the next read reject with a RotsyncError, after
- * every frame that arrived before it.
+ * every frame that arrived before it. A COMPACT frame that cannot be
+ * decoded makes its read reject with a CompactFrameError and cancels the
+ * call (later reads are done).
+ *
+ * `decoder` is the stream's CompactDecoder (its index table, and the
+ * precision of its last COMPACT frame); `lastFrame` the last frame read,
+ * whose tick and serverTime a new stream may resume from.
  */
 class FrameStream {
   constructor(call, { highWaterMark = DEFAULT_HIGH_WATER_MARK, onDone } = {}) {
     this._call = call;
+    this.decoder = new CompactDecoder();
+    this.lastFrame = undefined;
     this._highWaterMark = highWaterMark;
     this._frames = [];
     this._readers = [];
@@ -49,10 +106,29 @@ class FrameStream {
     call.on('status', (status) => this._onStatus(status));
   }
 
+  // The frame as handed out: COMPACT ones decoded, in the order read.
+  _decode(frame) {
+    const decoded = this.decoder.decode(frame);
+    this.lastFrame = decoded;
+    return decoded;
+  }
+
+  // A frame that cannot be decoded ends the stream: the error for this
+  // read, and the call cancelled (later reads are done).
+  _decodeFailed(err) {
+    this.cancel();
+    return err;
+  }
+
   _onFrame(frame) {
+    if (this._cancelled) return;
     const reader = this._readers.shift();
     if (reader) {
-      reader.resolve({ value: frame, done: false });
+      try {
+        reader.resolve({ value: this._decode(frame), done: false });
+      } catch (err) {
+        reader.reject(this._decodeFailed(err));
+      }
       return;
     }
     this._frames.push(frame);
@@ -96,7 +172,11 @@ class FrameStream {
     if (this._frames.length > 0) {
       const frame = this._frames.shift();
       if (this._frames.length < this._highWaterMark && this._call.isPaused()) this._call.resume();
-      return Promise.resolve({ value: frame, done: false });
+      try {
+        return Promise.resolve({ value: this._decode(frame), done: false });
+      } catch (err) {
+        return Promise.reject(this._decodeFailed(err));
+      }
     }
     return new Promise((resolve, reject) => {
       const reader = { resolve, reject };
@@ -272,9 +352,19 @@ class SyncStream extends FrameStream {
     return Promise.resolve(value).then((t) => this._writes.write({ bearerToken: checkToken(t) }));
   }
 
-  /** Sends the subscription: roomId and {objectIds, eulerSequence}. */
-  subscribe(roomId, { objectIds = [], eulerSequence = '' } = {}) {
-    return this._writes.write({ subscribe: { roomId, objectIds, eulerSequence } });
+  /**
+   * Sends the subscription: roomId and the options of
+   * RotsyncClient.subscribe ({objectIds, eulerSequence, frameIntervalTicks,
+   * encoding, maxErrorDeg, resumeFromTick, resumeTickTime}).
+   */
+  subscribe(roomId, options = {}) {
+    let request;
+    try {
+      request = subscribeRequest(roomId, options);
+    } catch (err) {
+      return Promise.reject(err);
+    }
+    return this._writes.write({ subscribe: request });
   }
 
   /** Sends targets [{objectId, target}] for the subscribed room. */
@@ -300,4 +390,6 @@ class SyncStream extends FrameStream {
   }
 }
 
-module.exports = { FrameStream, SyncStream, TargetPusher, DEFAULT_HIGH_WATER_MARK };
+module.exports = {
+  FrameStream, SyncStream, TargetPusher, DEFAULT_HIGH_WATER_MARK, subscribeRequest, frameEncoding,
+};

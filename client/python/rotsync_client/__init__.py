@@ -8,6 +8,7 @@ degrees=True, right-handed, +Z forward for look-at).
 """
 from .auth import PlaintextTokenError, is_loopback_target, tls_files
 from .client import Client
+from .compact import CompactDecoder, CompactFrameError
 from .errors import (AlreadyExistsError, InvalidArgumentError, NotFoundError,
                      PermissionDeniedError, ResourceExhaustedError, RotsyncError,
                      UnauthenticatedError, UnavailableError)
@@ -22,5 +23,5 @@ __all__ = [
     "Subscription", "SyncStream", "TargetPusher", "RotsyncError", "InvalidArgumentError",
     "NotFoundError", "AlreadyExistsError", "ResourceExhaustedError", "UnavailableError",
     "UnauthenticatedError", "PermissionDeniedError", "PlaintextTokenError", "tls_files",
-    "is_loopback_target",
+    "is_loopback_target", "CompactDecoder", "CompactFrameError",
 ]

@@ -25,6 +25,47 @@ from .targets import quaternion_message
 from .types import ObjectInfo, RoomInfo, quat_tuple
 
 
+_ENCODINGS = {"proto": pb.FRAME_ENCODING_PROTO, "compact": pb.FRAME_ENCODING_COMPACT}
+
+
+def _encoding(value):
+    """FrameEncoding from None, "proto", "compact" (any case) or the enum."""
+    if value is None:
+        return pb.FRAME_ENCODING_UNSPECIFIED
+    if isinstance(value, str):
+        key = value.lower().removeprefix("frame_encoding_")
+        if key in _ENCODINGS:
+            return _ENCODINGS[key]
+    elif isinstance(value, int) and not isinstance(value, bool) and \
+            value in pb.FrameEncoding.values():
+        return value
+    raise ValueError(f"encoding must be 'proto' or 'compact' (or a rotsync.v1.FrameEncoding), "
+                     f"not {value!r}")
+
+
+def subscribe_request(room_id, object_ids=(), euler_sequence="", *, frame_interval_ticks=0,
+                      encoding=None, max_error_deg=0.0, resume_from_tick=0,
+                      resume_tick_time=None):
+    """The rotsync.v1.SubscribeRequest of subscribe() and sync() (their
+    arguments are documented there). The server checks the values; this
+    only checks what the request could not carry: the encoding's name and
+    the time's type."""
+    request = pb.SubscribeRequest(room_id=room_id, object_ids=list(object_ids),
+                                  euler_sequence=euler_sequence,
+                                  frame_interval_ticks=frame_interval_ticks,
+                                  encoding=_encoding(encoding), max_error_deg=max_error_deg,
+                                  resume_from_tick=resume_from_tick)
+    if resume_tick_time is not None:
+        if isinstance(resume_tick_time, bool) or not isinstance(resume_tick_time, int):
+            raise TypeError("resume_tick_time must be nanoseconds since the Unix epoch (int, "
+                            "a Frame's server_time_ns), not "
+                            f"{type(resume_tick_time).__name__}")
+        seconds, nanos = divmod(resume_tick_time, 1_000_000_000)
+        request.resume_tick_time.seconds = seconds
+        request.resume_tick_time.nanos = nanos
+    return request
+
+
 def _pem(value, name):
     if value is None or isinstance(value, bytes):
         return value
@@ -215,19 +256,41 @@ class Client:
         return TargetPusher(self._stub, room_id, self._metadata())
 
     # Streams.
-    def subscribe(self, room_id, object_ids=(), euler_sequence=""):
-        """A Subscription: iterate it for Frames (a snapshot first). Only
-        the objects named, when any are; with euler_sequence ("YXZ"),
-        frames also carry Euler angles in degrees."""
-        request = pb.SubscribeRequest(room_id=room_id, object_ids=list(object_ids),
-                                      euler_sequence=euler_sequence)
+    def subscribe(self, room_id, object_ids=(), euler_sequence="", *, frame_interval_ticks=0,
+                  encoding=None, max_error_deg=0.0, resume_from_tick=0, resume_tick_time=None):
+        """A Subscription: iterate it for Frames (a snapshot first).
+
+        object_ids: only these objects (default: all, also later ones).
+        euler_sequence ("YXZ"): frames also carry Euler angles in degrees
+        (PROTO only). frame_interval_ticks: a frame only at ticks that are
+        multiples of it (0 or 1: every tick with a change), carrying all
+        changes since the stream's previous frame. encoding: "proto"
+        (default) or "compact" (or a rotsync.v1.FrameEncoding); COMPACT
+        frames are decoded into the same Frames, with component_bits and
+        max_error_deg set. max_error_deg (COMPACT only; 0: 0.3): the
+        largest error, in degrees, the orientations may have.
+        resume_from_tick, resume_tick_time: the tick and server_time_ns of
+        the last frame this client applied from a previous stream with the
+        same options (Subscription.last_frame, if every frame read was
+        applied), to get a COALESCED first frame (what changed since) instead
+        of a SNAPSHOT when the server can; keep the RoomState. PROTO only:
+        the server refuses a COMPACT resume (INVALID_ARGUMENT; COMPACT
+        streams start from a SNAPSHOT)."""
+        request = subscribe_request(
+            room_id, object_ids, euler_sequence, frame_interval_ticks=frame_interval_ticks,
+            encoding=encoding, max_error_deg=max_error_deg, resume_from_tick=resume_from_tick,
+            resume_tick_time=resume_tick_time)
         return Subscription(self._stub.Subscribe(request, metadata=self._metadata()))
 
-    def sync(self, room_id, object_ids=(), euler_sequence=""):
-        """A SyncStream: frames as subscribe(), send() to push targets, and
-        refresh_token() to keep it open past its token's exp."""
-        request = pb.SubscribeRequest(room_id=room_id, object_ids=list(object_ids),
-                                      euler_sequence=euler_sequence)
+    def sync(self, room_id, object_ids=(), euler_sequence="", *, frame_interval_ticks=0,
+             encoding=None, max_error_deg=0.0, resume_from_tick=0, resume_tick_time=None):
+        """A SyncStream: frames as subscribe() (the same options), send() to
+        push targets, and refresh_token() to keep it open past its token's
+        exp."""
+        request = subscribe_request(
+            room_id, object_ids, euler_sequence, frame_interval_ticks=frame_interval_ticks,
+            encoding=encoding, max_error_deg=max_error_deg, resume_from_tick=resume_from_tick,
+            resume_tick_time=resume_tick_time)
         return SyncStream(self._stub, request, self._metadata(), self._token)
 
     # Health.

@@ -6,6 +6,11 @@ block (or calling cancel()/close()) ends the call. Iterating a stream
 blocks for the next frame; pass `timeout` to next_frame() to bound a wait.
 Thread-safety: send() may be called from any thread; iterate a stream from
 one thread at a time.
+
+COMPACT frames are decoded as they are read (next_frame(), iteration), by
+the stream's CompactDecoder (`decoder`), so its index table is always that
+of the last frame returned, and a malformed frame fails the read it would
+have been returned by.
 """
 import queue
 import threading
@@ -14,6 +19,7 @@ import grpc
 
 from ._stubs import pb
 from .auth import check_token
+from .compact import CompactDecoder, CompactFrameError
 from .errors import RotsyncError, from_rpc_error
 from .types import Frame
 
@@ -24,19 +30,23 @@ _END = object()
 
 class _Frames:
     """Frames from a server stream, read on a thread so that a wait can be
-    bounded (a gRPC response iterator only blocks)."""
+    bounded (a gRPC response iterator only blocks). The thread queues the
+    messages; they become Frames (COMPACT ones decoded) in next_frame()."""
 
     def __init__(self, call):
         self._call = call
         self._queue = queue.Queue()
         self._cancelled = False
+        self._failure = None  # a CompactFrameError that ended the stream
+        self.decoder = CompactDecoder()
+        self.last_frame = None  # the last Frame next_frame() returned
         self._thread = threading.Thread(target=self._read, daemon=True)
         self._thread.start()
 
     def _read(self):
         try:
             for response in self._call:
-                self._queue.put(Frame.from_message(response.frame, _KIND_NAMES))
+                self._queue.put(response.frame)
             self._queue.put(_END)
         except grpc.RpcError as e:
             if self._cancelled and e.code() == grpc.StatusCode.CANCELLED:
@@ -47,7 +57,11 @@ class _Frames:
     def next_frame(self, timeout=None):
         """The next frame; None when the stream ended with OK (or was
         cancelled). Raises RotsyncError for the status that ended it, and
-        TimeoutError when no frame came within `timeout` seconds."""
+        TimeoutError when no frame came within `timeout` seconds. A COMPACT
+        frame that cannot be decoded raises CompactFrameError and cancels
+        the call; later calls raise it again."""
+        if self._failure is not None:
+            raise self._failure
         try:
             item = self._queue.get(timeout=timeout)
         except queue.Empty:
@@ -58,7 +72,14 @@ class _Frames:
             return None
         if isinstance(item, RotsyncError):
             raise item
-        return item
+        try:
+            frame = Frame.from_message(item, _KIND_NAMES, self.decoder)
+        except CompactFrameError as e:
+            self._failure = e
+            self.cancel()
+            raise
+        self.last_frame = frame
+        return frame
 
     def __iter__(self):
         while True:
@@ -80,7 +101,11 @@ class _Frames:
 
 
 class Subscription(_Frames):
-    """A room's frames (Subscribe): a snapshot, then the changes."""
+    """A room's frames (Subscribe): a snapshot, then the changes.
+
+    `decoder` is the stream's CompactDecoder (its index table, and the
+    precision of its last COMPACT frame); `last_frame` the last Frame
+    returned, whose tick and server_time_ns a new stream may resume from."""
 
 
 class _Requests:

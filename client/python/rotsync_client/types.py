@@ -73,16 +73,40 @@ class Frame:
     kind is "SNAPSHOT" (every watched object), "DELTA" (the objects changed
     since the stream's previous frame) or "COALESCED" (the same, after the
     server skipped frames this subscriber could not take in time). An empty
-    DELTA is a heartbeat."""
+    DELTA is a heartbeat.
+
+    A COMPACT frame (encoding="compact") is decoded into the same objects
+    and removed ids; component_bits (4 to 16) and max_error_deg (degrees:
+    the guaranteed bound between each orientation here and the server's)
+    then say the precision the server chose. Both are None for a PROTO
+    frame, whose orientations are the server's exactly (single precision)."""
     room_id: str
     tick: int
     server_time_ns: int
     kind: str
     objects: Dict[str, ObjectState] = field(default_factory=dict)
     removed: List[str] = field(default_factory=list)
+    component_bits: Optional[int] = None
+    max_error_deg: Optional[float] = None
 
     @classmethod
-    def from_message(cls, m, kind_names):
+    def from_message(cls, m, kind_names=None, decoder=None):
+        """From a rotsync.v1.Frame. A frame carrying `compact` needs the
+        stream's decoder (compact.CompactDecoder), which it updates.
+        kind_names: {enum number: name without FRAME_KIND_}; default, from
+        the message's own descriptor."""
+        if kind_names is None:
+            values = m.DESCRIPTOR.fields_by_name["kind"].enum_type.values_by_number
+            kind_names = {n: v.name.removeprefix("FRAME_KIND_") for n, v in values.items()}
+        kind = kind_names.get(m.kind, str(m.kind))
+        time_ns = timestamp_nanos(m.server_time)
+        if m.HasField("compact"):
+            if decoder is None:
+                raise ValueError("a COMPACT frame needs the stream's CompactDecoder")
+            objects, removed, bits, max_error = decoder.apply(m)
+            return cls(m.room_id, m.tick, time_ns, kind, objects, removed, bits, max_error)
+        if decoder is not None and kind == "SNAPSHOT":
+            decoder.reset()  # a PROTO snapshot: no index table
         objects = {}
         for o in m.objects:
             euler = None
@@ -90,6 +114,4 @@ class Frame:
                 e = o.euler
                 euler = EulerState(e.sequence, (e.first, e.second, e.third), e.gimbal_lock)
             objects[o.object_id] = ObjectState(quat_tuple(o.orientation), euler)
-        kind = kind_names.get(m.kind, str(m.kind))
-        return cls(m.room_id, m.tick, timestamp_nanos(m.server_time), kind, objects,
-                   list(m.removed_object_ids))
+        return cls(m.room_id, m.tick, time_ns, kind, objects, list(m.removed_object_ids))

@@ -15,7 +15,8 @@ if(TARGET rotsyncd)
                     "before the Node.js client tests")
   endif()
 
-  foreach(_name rooms targets streams errors health example room_state auth tls mint_token)
+  foreach(_name rooms targets streams errors health example room_state auth tls mint_token
+                compact_streams)
     add_test(NAME client_node_${_name}
       COMMAND ${ROTSYNC_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/${_name}.test.js
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
@@ -23,5 +24,18 @@ if(TARGET rotsyncd)
       LABELS "service"
       TIMEOUT 120
       ENVIRONMENT "ROTSYNCD=$<TARGET_FILE:rotsyncd>;ROTSYNC_CLI=$<TARGET_FILE:rotsync>")
+  endforeach()
+
+  # No server (label "unit"): the COMPACT decoder against frames a test-side
+  # encoder builds from the proto's spec, and the golden frames of the
+  # server's C++ encoder (tests/data/wire/compact_frames.json; fails, not
+  # skips, while that file is missing).
+  foreach(_name compact compact_golden)
+    add_test(NAME client_node_${_name}
+      COMMAND ${ROTSYNC_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/${_name}.test.js
+      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+    set_tests_properties(client_node_${_name} PROPERTIES
+      LABELS "unit"
+      TIMEOUT 60)
   endforeach()
 endif()

@@ -33,3 +33,29 @@ set_tests_properties(client_python_room_state PROPERTIES
   LABELS "unit"
   TIMEOUT 60
   ENVIRONMENT "ROTSYNC_PYTHON_STUBS=${ROTSYNC_PYTHON_STUBS}")
+
+# COMPACT frames, no server (label "unit"): the decoder against frames a
+# test-side encoder builds from the proto's spec (every precision within its
+# bound, index list edge cases, every malformed payload), and the golden
+# frames of the server's C++ encoder (tests/data/wire/compact_frames.json;
+# fails, not skips, while that file is missing).
+foreach(_name compact compact_golden)
+  add_test(NAME client_python_${_name}
+    COMMAND ${ROTSYNC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_${_name}.py -v
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(client_python_${_name} PROPERTIES
+    LABELS "unit"
+    TIMEOUT 60
+    ENVIRONMENT "ROTSYNC_PYTHON_STUBS=${ROTSYNC_PYTHON_STUBS}")
+endforeach()
+
+# COMPACT subscriptions against a real rotsyncd: 200 turning objects as
+# PROTO and COMPACT at every common tick, frame_interval_ticks, deletions
+# and creations, resume, the options the server refuses.
+add_test(NAME client_python_compact_streams
+  COMMAND ${ROTSYNC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_compact_streams.py -v
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(client_python_compact_streams PROPERTIES
+  LABELS "service"
+  TIMEOUT 180
+  ENVIRONMENT "ROTSYNCD=$<TARGET_FILE:rotsyncd>;ROTSYNC_TEST_STUBS=${ROTSYNC_PYTHON_STUBS};ROTSYNC_PYTHON_STUBS=${ROTSYNC_PYTHON_STUBS}")

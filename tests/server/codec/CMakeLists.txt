@@ -5,9 +5,13 @@ add_executable(rotsync_codec_test
   target_codec_test.cc
   model_codec_test.cc
   frame_encoder_test.cc
+  compact_frame_encoder_test.cc
   request_parse_test.cc)
+find_package(nlohmann_json CONFIG REQUIRED)
 target_link_libraries(rotsync_codec_test PRIVATE
-  rotsync::codec GTest::gmock GTest::gtest_main)
+  rotsync::codec nlohmann_json::nlohmann_json GTest::gmock GTest::gtest_main)
+target_compile_definitions(rotsync_codec_test PRIVATE
+  ROTSYNC_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/data/wire")
 set_target_properties(rotsync_codec_test PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 rotsync_warnings(rotsync_codec_test)

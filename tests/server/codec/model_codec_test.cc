@@ -317,6 +317,81 @@ TEST(ParseSubscribe, EulerSequence) {
   EXPECT_EQ(o->euler->name(), "zxz");
 }
 
+TEST(ParseSubscribe, EncodingIntervalAndResume) {
+  v1::SubscribeRequest r;
+  r.set_room_id("lobby");
+  auto o = parse_subscribe(r, 128, 10);
+  ASSERT_TRUE(o.ok());
+  EXPECT_EQ(o->encoding, SubscribeOptions::Encoding::kProto);
+  EXPECT_EQ(o->frame_interval_ticks, 1u);
+  EXPECT_EQ(o->resume_from_tick, 0u);
+
+  r.set_encoding(v1::FRAME_ENCODING_COMPACT);
+  r.set_frame_interval_ticks(3);
+  o = parse_subscribe(r, 128, 10);
+  ASSERT_TRUE(o.ok()) << o.status();
+  EXPECT_EQ(o->encoding, SubscribeOptions::Encoding::kCompact);
+  EXPECT_EQ(o->component_bits, 10);  // the default 0.3 degrees
+  EXPECT_EQ(o->frame_interval_ticks, 3u);
+  r.set_max_error_deg(0.06);
+  EXPECT_EQ(parse_subscribe(r, 128, 10)->component_bits, 13);
+  r.set_max_error_deg(45);
+  EXPECT_EQ(parse_subscribe(r, 128, 10)->component_bits, 4);
+
+  r.set_max_error_deg(0.001);
+  EXPECT_INVALID(parse_subscribe(r, 128, 10, "subscribe"),
+                 "subscribe.max_error_deg: must be finite and at least 0.0043 (the bound at "
+                 "16 bits per component), got 0.001");
+  r.set_max_error_deg(std::numeric_limits<double>::infinity());
+  EXPECT_INVALID(parse_subscribe(r, 128, 10),
+                 "max_error_deg: must be finite and at least 0.0043 (the bound at 16 bits per "
+                 "component), got inf");
+  r.set_max_error_deg(-1);
+  EXPECT_INVALID(parse_subscribe(r, 128, 10),
+                 "max_error_deg: must be finite and at least 0.0043 (the bound at 16 bits per "
+                 "component), got -1");
+  r.set_max_error_deg(0);
+  r.set_euler_sequence("YXZ");
+  EXPECT_INVALID(parse_subscribe(r, 128, 10), 
+                 "euler_sequence: COMPACT frames carry no Euler angles; ask for the PROTO "
+                 "encoding, got 'YXZ'");
+  r.clear_euler_sequence();
+  r.set_resume_from_tick(10);
+  r.mutable_resume_tick_time()->set_seconds(1);
+  EXPECT_INVALID(parse_subscribe(r, 128, 10), 
+                 "resume_from_tick: is for PROTO streams only (COMPACT streams start from a "
+                 "snapshot), got 10");
+
+  r.set_encoding(v1::FRAME_ENCODING_PROTO);
+  o = parse_subscribe(r, 128, 10);
+  ASSERT_TRUE(o.ok()) << o.status();
+  EXPECT_EQ(o->resume_from_tick, 10u);
+  EXPECT_EQ(o->resume_tick_unix_nanos, 1'000'000'000);
+  r.mutable_resume_tick_time()->set_seconds(std::numeric_limits<std::int64_t>::max());
+  EXPECT_INVALID(parse_subscribe(r, 128, 10), 
+                 "resume_tick_time: is not a valid Timestamp (seconds 9223372036854775807, "
+                 "nanos 0)");
+  r.clear_resume_tick_time();
+  EXPECT_INVALID(parse_subscribe(r, 128, 10), 
+                 "resume_tick_time: is required with resume_from_tick (the server_time of "
+                 "that frame, as received)");
+  r.set_resume_from_tick(0);
+  r.mutable_resume_tick_time()->set_seconds(1);
+  EXPECT_INVALID(parse_subscribe(r, 128, 10), 
+                 "resume_tick_time: is only for resume_from_tick, which is 0");
+  r.clear_resume_tick_time();
+  r.set_max_error_deg(0.3);
+  EXPECT_INVALID(parse_subscribe(r, 128, 10), 
+                 "max_error_deg: applies to the COMPACT encoding only (PROTO frames carry "
+                 "floats), got 0.3");
+  r.set_max_error_deg(0);
+  r.set_frame_interval_ticks(241);
+  EXPECT_INVALID(parse_subscribe(r, 128, 10), "frame_interval_ticks: must be at most 240, got 241");
+  r.set_frame_interval_ticks(0);
+  r.set_encoding(static_cast<v1::FrameEncoding>(7));
+  EXPECT_INVALID(parse_subscribe(r, 128, 10), "encoding: unknown encoding 7");
+}
+
 TEST(ParseSubscribe, Errors) {
   v1::SubscribeRequest r;
   EXPECT_INVALID(parse_subscribe(r, 128, 10), "room_id: must not be empty");

@@ -1,0 +1,6 @@
+# rotsync::wire: the COMPACT quantisation's bound against 100,000 random
+# orientations per precision, bit packing, index lists (label "unit").
+add_executable(rotsync_wire_test compact_test.cc)
+target_link_libraries(rotsync_wire_test PRIVATE rotsync::wire rotsync::math GTest::gtest_main)
+rotsync_warnings(rotsync_wire_test)
+gtest_discover_tests(rotsync_wire_test PROPERTIES LABELS "unit" TIMEOUT 120)
