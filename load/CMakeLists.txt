@@ -32,7 +32,7 @@ add_library(rotsync_load
   sweep.cc)
 target_link_libraries(rotsync_load
   PUBLIC rotsync_load_stats CLI11::CLI11 absl::status absl::statusor
-  PRIVATE rotsync::client rotsync::proto rotsync::math gRPC::grpc++)
+  PRIVATE rotsync::client rotsync::proto rotsync::math rotsync::wire gRPC::grpc++)
 rotsync_warnings(rotsync_load)
 
 add_executable(rotsync-load main.cc)

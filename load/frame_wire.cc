@@ -65,6 +65,20 @@ inline bool read_len(const std::uint8_t*& p, const std::uint8_t* end, const std:
   return true;
 }
 
+// The number of indexes an index list holds (rotsync.v1.CompactFrame),
+// added to n; false when malformed or beyond 2^32 indexes.
+inline bool count_index_list(const std::uint8_t* p, const std::uint8_t* end, std::size_t& n) {
+  std::uint64_t total = 0;
+  while (p < end) {
+    std::uint64_t gap = 0, extra = 0;
+    if (!read_varint(p, end, gap) || !read_varint(p, end, extra)) return false;
+    total += extra + 1;
+    if (gap >= (std::uint64_t{1} << 32) || total > (std::uint64_t{1} << 32)) return false;
+  }
+  n += static_cast<std::size_t>(total);
+  return true;
+}
+
 // Skips the value of field `field`, of wire type `type`. No message of the
 // schema has groups, but protobuf skips one as an unknown field (its fields
 // up to the end tag of the same number), and so does the reader.
@@ -247,6 +261,10 @@ class PieceCursor {
 
 void FrameReader::reset(Depth depth) {
   depth_ = depth;
+  compact_.present = false;
+  compact_.component_bits = 0;
+  compact_.removed = compact_.changed = compact_.orientations = {};
+  compact_.entries.clear();
   object_count_ = 0;
   tick_ = 0;
   seconds_ = 0;
@@ -289,6 +307,12 @@ bool FrameReader::count_pieces(const Piece* pieces, std::size_t n) {
           ++(field == 5 ? object_count_ : removed_);
           if (!c.skip(v)) return false;
         }
+      } else if (field == 7 && type == kLen) {
+        // COMPACT: the lengths of its index lists. The message is small (a
+        // few bytes an object), so it is read whole.
+        if (!c.len(v) || !c.copy(v, scratch)) return false;
+        const auto* b = reinterpret_cast<const std::uint8_t*>(scratch.data());
+        if (!parse_compact(b, b + scratch.size())) return false;
       } else if (!c.skip_value(field, type)) {
         return false;
       }
@@ -338,7 +362,62 @@ bool FrameReader::parse_frame(const std::uint8_t* p, const std::uint8_t* end) {
       } else {
         ++removed_;
       }
+    } else if (field == 7 && type == kLen) {
+      const std::uint8_t* b = nullptr;
+      const std::uint8_t* e = nullptr;
+      if (!read_len(p, end, b, e) || !parse_compact(b, e)) return false;
     } else if (!skip(p, end, field, type)) {  // room_id (1) and unknown fields
+      return false;
+    }
+  }
+  return true;
+}
+
+bool FrameReader::parse_compact(const std::uint8_t* p, const std::uint8_t* end) {
+  compact_.present = true;
+  const auto view = [](const std::uint8_t* b, const std::uint8_t* e) {
+    return std::string_view(reinterpret_cast<const char*>(b), static_cast<std::size_t>(e - b));
+  };
+  while (p < end) {
+    std::uint32_t field = 0, type = 0;
+    if (!read_tag(p, end, field, type)) return false;
+    if (field == 1 && type == kVarint) {
+      std::uint64_t v = 0;
+      if (!read_varint(p, end, v)) return false;
+      compact_.component_bits = static_cast<std::uint32_t>(v);
+    } else if (field >= 3 && field <= 6 && type == kLen) {
+      const std::uint8_t* b = nullptr;
+      const std::uint8_t* e = nullptr;
+      if (!read_len(p, end, b, e)) return false;
+      if (field == 3) {
+        if (depth_ != Depth::kObjects) continue;
+        std::uint64_t index = 0;
+        std::string_view id;
+        while (b < e) {
+          std::uint32_t f = 0, t = 0;
+          if (!read_tag(b, e, f, t)) return false;
+          if (f == 1 && t == kVarint) {
+            if (!read_varint(b, e, index)) return false;
+          } else if (f == 2 && t == kLen) {
+            const std::uint8_t* ib = nullptr;
+            const std::uint8_t* ie = nullptr;
+            if (!read_len(b, e, ib, ie)) return false;
+            id = view(ib, ie);
+          } else if (!skip(b, e, f, t)) {
+            return false;
+          }
+        }
+        compact_.entries.emplace_back(static_cast<std::uint32_t>(index), id);
+      } else if (field == 4) {
+        compact_.removed = view(b, e);
+        if (!count_index_list(b, e, removed_)) return false;
+      } else if (field == 5) {
+        compact_.changed = view(b, e);
+        if (!count_index_list(b, e, object_count_)) return false;
+      } else {
+        compact_.orientations = view(b, e);
+      }
+    } else if (!skip(p, end, field, type)) {  // max_error_deg (2) and unknown fields
       return false;
     }
   }

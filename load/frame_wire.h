@@ -26,6 +26,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace rotsync::load::internal {
@@ -41,6 +42,16 @@ struct WireObject {
   // The payload of the object's only orientation field when it is 20 bytes
   // long (four fixed32 fields), else null: orientation()'s fast path.
   const std::uint8_t* orientation = nullptr;
+};
+
+// A COMPACT frame's pieces (rotsync.v1.CompactFrame), as views into the
+// parsed bytes: kObjects only.
+struct WireCompact {
+  bool present = false;
+  std::uint32_t component_bits = 0;
+  std::string_view removed, changed, orientations;  // index lists, packed bits
+  // The CompactIndexEntry messages, in order: (index, id).
+  std::vector<std::pair<std::uint32_t, std::string_view>> entries;
 };
 
 class FrameReader {
@@ -68,6 +79,9 @@ class FrameReader {
   std::size_t removed_count() const { return removed_; }
   std::size_t object_count() const { return object_count_; }
   const std::vector<WireObject>& objects() const { return objects_; }
+  // COMPACT frames (Frame.compact): object_count() and removed_count() are
+  // the lengths of its index lists; with kObjects, compact() has its pieces.
+  const WireCompact& compact() const { return compact_; }
 
   // Decodes one object's orientation (all its `orientation = 2` fields,
   // merged); false when that part of the object is malformed.
@@ -78,6 +92,7 @@ class FrameReader {
   bool parse_frame(const std::uint8_t* p, const std::uint8_t* end);
   bool parse_timestamp(const std::uint8_t* p, const std::uint8_t* end);
   bool parse_object(const std::uint8_t* p, const std::uint8_t* end);
+  bool parse_compact(const std::uint8_t* p, const std::uint8_t* end);
 
   std::uint64_t tick_ = 0;
   std::int64_t seconds_ = 0;
@@ -87,6 +102,7 @@ class FrameReader {
   std::size_t object_count_ = 0;
   Depth depth_ = Depth::kObjects;
   std::vector<WireObject> objects_;  // capacity kept across frames
+  WireCompact compact_;
 };
 
 }  // namespace rotsync::load::internal

@@ -20,6 +20,9 @@ std::uint32_t LoadOptions::turning_per_room() const noexcept {
 
 std::string LoadOptions::validate() const {
   if (server.empty()) return "--server: must not be empty";
+  if (max_error_deg != 0 && encoding != "compact") {
+    return "--max-error-deg: only with --encoding compact";
+  }
   if (push_rate > 0 && turning_per_room() == 0) {
     return "--turning: no object would turn (turning x objects rounds to 0) but "
            "--push-rate is positive";
@@ -88,6 +91,20 @@ void add_flags(CLI::App& app, LoadOptions& o) {
                  "Per room, subscribers that check every frame's objects for the pushes it "
                  "shows (push-to-visible); the others count objects without decoding them")
       ->check(CLI::Range(0u, 100'000u))
+      ->capture_default_str();
+  app.add_option("--encoding", o.encoding,
+                 "Frame encoding the subscribers ask for: proto (ids, floats) or compact "
+                 "(indexes, smallest-three orientations)")
+      ->check(CLI::IsMember({"proto", "compact"}))
+      ->capture_default_str();
+  app.add_option("--max-error-deg", o.max_error_deg,
+                 "COMPACT: the largest orientation error allowed, degrees; 0: the server's "
+                 "default (0.3)")
+      ->check(CLI::Range(0.0, 180.0))
+      ->capture_default_str();
+  app.add_option("--frame-interval-ticks", o.frame_interval_ticks,
+                 "Frames at ticks that are multiples of this (3 at 60 Hz: 20 frames a second)")
+      ->check(CLI::Range(1u, 240u))
       ->capture_default_str();
   app.add_option("--connections", o.connections,
                  "gRPC channels (separate TCP connections) the streams are spread over")

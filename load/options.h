@@ -55,6 +55,12 @@ struct LoadOptions {
   // CPU per frame stays small for the rest).
   std::uint32_t latency_subscribers = 4;
   std::uint32_t connections = 1;    // gRPC channels (TCP connections) in all
+  // What every subscriber asks for (SubscribeRequest): the encoding
+  // ("proto" or "compact"), COMPACT's precision (0: the server's default,
+  // 0.3 degrees), and the send interval in ticks.
+  std::string encoding = "proto";
+  double max_error_deg = 0;
+  std::uint32_t frame_interval_ticks = 1;
   double push_rate = 100;           // targets per second, all rooms together
   PushMode push_mode = PushMode::kSetTarget;
   double duration_s = 10;           // measured time, after the warm-up

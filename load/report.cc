@@ -32,6 +32,9 @@ nlohmann::json config_json(const LoadOptions& o) {
           {"subscribers", o.subscribers},
           {"latency_subscribers", o.latency_subscribers},
           {"connections", o.connections},
+          {"encoding", o.encoding},
+          {"max_error_deg", o.max_error_deg},
+          {"frame_interval_ticks", o.frame_interval_ticks},
           {"push_rate", o.push_rate},
           {"push_mode", push_mode_name(o.push_mode)},
           {"duration_s", o.duration_s},
@@ -118,6 +121,15 @@ double Report::object_updates_per_second() const noexcept {
 double Report::bytes_per_second() const noexcept {
   return per_second(static_cast<double>(bytes), duration_s);
 }
+double Report::wire_bytes_per_update() const noexcept {
+  return object_updates == 0 ? 0
+                             : static_cast<double>(wire_bytes) / static_cast<double>(object_updates);
+}
+double Report::kbit_per_s_per_subscriber() const noexcept {
+  if (subscribers == 0) return 0;
+  return per_second(static_cast<double>(wire_bytes) * 8 / 1000, duration_s) /
+         static_cast<double>(subscribers);
+}
 std::uint64_t Report::error_count() const noexcept {
   std::uint64_t n = 0;
   for (const auto& [code, count] : errors) n += count;
@@ -141,6 +153,9 @@ nlohmann::json to_json(const Report& r) {
   j["object_updates_per_second"] = r.object_updates_per_second();
   j["bytes"] = r.bytes;
   j["bytes_per_second"] = r.bytes_per_second();
+  j["wire_bytes"] = r.wire_bytes;
+  j["wire_bytes_per_update"] = r.wire_bytes_per_update();
+  j["kbit_per_s_per_subscriber"] = r.kbit_per_s_per_subscriber();
   j["pushes"] = {{"sent", r.pushes_sent},
                  {"visible", r.pushes_visible},
                  {"visible_samples", r.push_to_visible.count()},
@@ -273,7 +288,10 @@ void print_summary(std::ostream& out, const Report& r) {
       << fmt("%.2f", r.fps_per_subscriber_min()) << "/s)\n";
   out << "  Object updates:  " << r.object_updates << " (" << grouped(r.object_updates_per_second())
       << "/s)\n";
-  out << "  Bytes:           " << r.bytes << " (" << grouped(r.bytes_per_second()) << " B/s)\n";
+  out << "  Bytes:           " << r.bytes << " (" << grouped(r.bytes_per_second())
+      << " B/s); framed " << r.wire_bytes << ", " << fmt("%.2f", r.wire_bytes_per_update())
+      << " B per object update, " << fmt("%.1f", r.kbit_per_s_per_subscriber())
+      << " kbit/s per subscriber\n";
   const double visible_pct =
       r.pushes_sent ? 100.0 * static_cast<double>(r.pushes_visible) / static_cast<double>(r.pushes_sent)
                     : 0.0;

@@ -61,7 +61,11 @@ struct Report {
 
   std::uint64_t frames = 0;
   std::uint64_t object_updates = 0;
-  std::uint64_t bytes = 0;
+  std::uint64_t bytes = 0;  // the frames' gRPC messages
+  // The same with gRPC's message prefix and HTTP/2's DATA frame headers, as
+  // they reach the harness (TCP/IP headers and HTTP/2 control frames not
+  // counted): what a subscriber's link carries for its frames.
+  std::uint64_t wire_bytes = 0;
   // Frames each subscriber received while measuring, in subscriber order.
   std::vector<std::uint64_t> frames_per_subscriber;
 
@@ -107,6 +111,9 @@ struct Report {
   double fps_per_subscriber_min() const noexcept;
   double object_updates_per_second() const noexcept;
   double bytes_per_second() const noexcept;
+  // wire_bytes per object update, and kbit/s (1,000 bits) per subscriber.
+  double wire_bytes_per_update() const noexcept;
+  double kbit_per_s_per_subscriber() const noexcept;
   std::uint64_t error_count() const noexcept;
 };
 

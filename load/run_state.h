@@ -286,7 +286,8 @@ struct Room {
 struct Interval {
   std::uint64_t frames = 0;
   std::uint64_t updates = 0;
-  std::uint64_t bytes = 0;
+  std::uint64_t bytes = 0;       // gRPC messages
+  std::uint64_t wire_bytes = 0;  // with gRPC's and HTTP/2's framing (see Report)
   Histogram gap;
   Histogram staleness;
   Histogram push_to_visible;
@@ -295,10 +296,11 @@ struct Interval {
     frames += from.frames;
     updates += from.updates;
     bytes += from.bytes;
+    wire_bytes += from.wire_bytes;
     gap.merge(from.gap);
     staleness.merge(from.staleness);
     push_to_visible.merge(from.push_to_visible);
-    from.frames = from.updates = from.bytes = 0;
+    from.frames = from.updates = from.bytes = from.wire_bytes = 0;
     from.gap.reset();
     from.staleness.reset();
     from.push_to_visible.reset();
@@ -321,6 +323,12 @@ struct Shared {
   // The bearer token of every call and stream (--token, --token-file);
   // empty: none. Set before the first call; called from any thread.
   client::TokenSource token;
+  // What every subscriber asks for (LoadOptions); set before the first stream.
+  struct Subscription {
+    bool compact = false;
+    double max_error_deg = 0;
+    std::uint32_t frame_interval_ticks = 1;
+  } subscription;
 };
 
 }  // namespace rotsync::load::internal

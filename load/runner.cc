@@ -91,6 +91,8 @@ class Run {
     }
     // The raw stubs and reactors below use the same token source.
     shared_.token = connect.token;
+    shared_.subscription = {o_.encoding == "compact", o_.max_error_deg,
+                            o_.frame_interval_ticks};
     auto client = client::Client::connect(o_.server, std::move(connect));
     if (!client.ok()) return client.status();
     client_ = std::make_unique<client::Client>(*std::move(client));
@@ -590,6 +592,7 @@ class Run {
     report_.frames = total.frames;
     report_.object_updates = total.updates;
     report_.bytes = total.bytes;
+    report_.wire_bytes = total.wire_bytes;
     report_.gap = std::move(total.gap);
     report_.staleness = std::move(total.staleness);
     report_.push_to_visible = std::move(total.push_to_visible);

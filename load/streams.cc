@@ -1,11 +1,23 @@
 #include "load/streams.h"
 
+#include "rotsync/wire/compact.h"
+
 #include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace rotsync::load::internal {
+
+void fill_subscribe(v1::SubscribeRequest& out, const Shared::Subscription& shape,
+                    const std::string& room_id) {
+  out.set_room_id(room_id);
+  out.set_frame_interval_ticks(shape.frame_interval_ticks);
+  if (shape.compact) {
+    out.set_encoding(v1::FRAME_ENCODING_COMPACT);
+    out.set_max_error_deg(shape.max_error_deg);
+  }
+}
 
 void fill_target(v1::ObjectTarget& out, const PendingTarget& t) {
   out.set_object_id(t.slot->object_id);
@@ -71,41 +83,83 @@ bool Subscriber::on_frame_bytes(const Arrival& at, const std::uint8_t* data, std
   const std::int64_t now_us = steady_us(at.steady);
   if (!reader_.parse(data, size, FrameReader::Depth::kObjects)) return false;
   const std::int64_t server_us = reader_.seconds() * 1'000'000 + reader_.nanos() / 1'000;
-  const std::int64_t window_start = shared_.measure_start_us.load(std::memory_order_relaxed);
-  const std::int64_t window_end = shared_.measure_end_us.load(std::memory_order_relaxed);
   latencies_.clear();
+  if (reader_.compact().present) {
+    if (!on_compact(now_us, server_us)) return false;
+    record(at, bytes);
+    return true;
+  }
   const std::vector<WireObject>& objects = reader_.objects();
   for (std::size_t i = 0; i < objects.size(); ++i) {
     // Only turning objects can have a push timed; the others are skipped
     // without decoding their orientation.
     const std::int32_t slot_index = slot_at(i, objects[i].id);
     if (slot_index < 0) continue;
-    ObjectView& view = objects_[static_cast<std::size_t>(slot_index)];
     WireQuat wq;
     if (!FrameReader::orientation(objects[i], wq)) return false;
-    const Quat q{wq.x, wq.y, wq.z, wq.w};
-    const Quat previous{view.q.x, view.q.y, view.q.z, view.q.w};
-    PushSlot& slot = *room_.slots[static_cast<std::size_t>(slot_index)];
-    PushView push;
-    if (view.known && read_slot(slot, push) && push.push_id != 0 &&
-        push.push_id != view.credited && push.sent_wall_us != 0 &&
-        server_us >= push.sent_wall_us &&
-        abs_dot(q, push.target) > abs_dot(previous, push.target) + 1e-9) {
-      view.credited = push.push_id;
-      if (push.intended_us >= window_start && push.intended_us < window_end) {
-        latencies_.push_back(positive_us(now_us - push.intended_us));
-        std::uint64_t seen = slot.seen_push_id.load(std::memory_order_relaxed);
-        while (seen < push.push_id &&
-               !slot.seen_push_id.compare_exchange_weak(seen, push.push_id)) {
-        }
-        if (seen < push.push_id) shared_.pushes_visible.fetch_add(1, std::memory_order_relaxed);
-      }
-    }
-    view.q = wq;
-    view.known = true;
+    credit(slot_index, wq, now_us, server_us);
   }
   record(at, bytes);
   return true;
+}
+
+bool Subscriber::on_compact(std::int64_t now_us, std::int64_t server_us) {
+  const WireCompact& c = reader_.compact();
+  const int bits = static_cast<int>(c.component_bits);
+  if (bits < wire::kMinComponentBits || bits > wire::kMaxComponentBits) return false;
+  // The index table, as turning-object slots (removals first, then entries).
+  if (reader_.kind() == v1::FRAME_KIND_SNAPSHOT) slot_by_index_.assign(slot_by_index_.size(), -1);
+  constexpr std::size_t kMaxIndexes = 1u << 24;
+  if (!wire::read_index_list(c.removed, kMaxIndexes, indexes_, nullptr)) return false;
+  for (const std::uint32_t i : indexes_) {
+    if (i < slot_by_index_.size()) slot_by_index_[i] = -1;
+  }
+  for (const auto& [index, id] : c.entries) {
+    if (index >= kMaxIndexes) return false;
+    if (index >= slot_by_index_.size()) slot_by_index_.resize(index + 1, -1);
+    const auto it = room_.slot_of.find(std::string(id));
+    slot_by_index_[index] = it == room_.slot_of.end() ? -1 : static_cast<std::int32_t>(it->second);
+  }
+  if (!wire::read_index_list(c.changed, kMaxIndexes, indexes_, nullptr)) return false;
+  wire::BitReader in(c.orientations);
+  for (const std::uint32_t i : indexes_) {
+    const std::optional<glm::dquat> q = wire::get_orientation(in, bits);
+    if (!q) return false;
+    const std::int32_t slot_index = i < slot_by_index_.size() ? slot_by_index_[i] : -1;
+    if (slot_index < 0) continue;
+    credit(slot_index,
+           WireQuat{static_cast<float>(q->x), static_cast<float>(q->y), static_cast<float>(q->z),
+                    static_cast<float>(q->w)},
+           now_us, server_us);
+  }
+  return true;
+}
+
+void Subscriber::credit(std::int32_t slot_index, const WireQuat& wq, std::int64_t now_us,
+                        std::int64_t server_us) {
+  const std::int64_t window_start = shared_.measure_start_us.load(std::memory_order_relaxed);
+  const std::int64_t window_end = shared_.measure_end_us.load(std::memory_order_relaxed);
+  ObjectView& view = objects_[static_cast<std::size_t>(slot_index)];
+  const Quat q{wq.x, wq.y, wq.z, wq.w};
+  const Quat previous{view.q.x, view.q.y, view.q.z, view.q.w};
+  PushSlot& slot = *room_.slots[static_cast<std::size_t>(slot_index)];
+  PushView push;
+  if (view.known && read_slot(slot, push) && push.push_id != 0 &&
+      push.push_id != view.credited && push.sent_wall_us != 0 &&
+      server_us >= push.sent_wall_us &&
+      abs_dot(q, push.target) > abs_dot(previous, push.target) + 1e-9) {
+    view.credited = push.push_id;
+    if (push.intended_us >= window_start && push.intended_us < window_end) {
+      latencies_.push_back(positive_us(now_us - push.intended_us));
+      std::uint64_t seen = slot.seen_push_id.load(std::memory_order_relaxed);
+      while (seen < push.push_id &&
+             !slot.seen_push_id.compare_exchange_weak(seen, push.push_id)) {
+      }
+      if (seen < push.push_id) shared_.pushes_visible.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  view.q = wq;
+  view.known = true;
 }
 
 void Subscriber::record(const Arrival& at, std::size_t bytes) {
@@ -115,6 +169,11 @@ void Subscriber::record(const Arrival& at, std::size_t bytes) {
   ++interval_.frames;
   interval_.updates += static_cast<std::uint64_t>(reader_.object_count());
   interval_.bytes += bytes;
+  // A message travels with gRPC's 5-byte prefix, in HTTP/2 DATA frames of at
+  // most 16,384 bytes (the default SETTINGS_MAX_FRAME_SIZE) with a 9-byte
+  // header each.
+  const std::size_t framed = bytes + 5;
+  interval_.wire_bytes += framed + 9 * ((framed + 16'383) / 16'384);
   if (have_last_) interval_.gap.record(positive_us(now_us - steady_us(last_)));
   interval_.staleness.record(positive_us(at.wall_us - server_us));
   for (std::uint64_t l : latencies_) interval_.push_to_visible.record(l);

@@ -106,9 +106,18 @@ class Subscriber {
     SteadyClock::time_point steady;
     std::int64_t wall_us;
   };
+  // kPushes, COMPACT frames: the turning object each index names (-1: none
+  // or unknown), from the frames' index tables.
+  std::vector<std::int32_t> slot_by_index_;
+  std::vector<std::uint32_t> indexes_;  // scratch
   // kPushes: decodes the frame's objects and times the pushes it shows.
   bool on_frame_bytes(const Arrival& at, const std::uint8_t* data, std::size_t size,
                       std::size_t bytes);
+  // Times the push `slot_index` shows by moving to `wq`, if any.
+  void credit(std::int32_t slot_index, const WireQuat& wq, std::int64_t now_us,
+              std::int64_t server_us);
+  // kPushes, a COMPACT frame in reader_: decodes it, credits pushes.
+  bool on_compact(std::int64_t now_us, std::int64_t server_us);
   // Counts the frame reader_ holds (and latencies_) into interval_.
   void record(const Arrival& at, std::size_t bytes);
 
@@ -160,13 +169,17 @@ inline void authorize(Shared& shared, grpc::ClientContext& context) {
   context.AddMetadata("authorization", "Bearer " + *token);
 }
 
+// The subscription every subscriber of the run asks for.
+void fill_subscribe(v1::SubscribeRequest& out, const Shared::Subscription& shape,
+                    const std::string& room_id);
+
 class SubscribeReader final : public Subscriber,
                               public grpc::ClientReadReactor<grpc::ByteBuffer> {
  public:
   SubscribeReader(Shared& shared, Room& room, Depth depth) : Subscriber(shared, room, depth) {}
 
   void start(grpc::ChannelInterface& channel) {
-    request_.set_room_id(room_.id);
+    fill_subscribe(request_, shared_.subscription, room_.id);
     authorize(shared_, context_);
     shared_.streams.add();
     grpc::internal::ClientCallbackReaderFactory<grpc::ByteBuffer>::Create(
@@ -205,7 +218,7 @@ class SyncStreamer final : public Subscriber,
   SyncStreamer(Shared& shared, Room& room, Depth depth) : Subscriber(shared, room, depth) {}
 
   void start(grpc::ChannelInterface& channel) {
-    out_.mutable_subscribe()->set_room_id(room_.id);
+    fill_subscribe(*out_.mutable_subscribe(), shared_.subscription, room_.id);
     authorize(shared_, context_);
     shared_.streams.add();
     grpc::internal::ClientCallbackReaderWriterFactory<v1::SyncRequest, grpc::ByteBuffer>::Create(
