@@ -77,7 +77,7 @@ struct Arrays {
 // -fopt-info-vec: "loop vectorized using 32 byte vectors"). Returns the
 // number of turns whose last step this was.
 ROTSYNC_STEP_CLONES
-std::size_t step_all(const Arrays& a, std::size_t n) noexcept {
+std::size_t step_all(const Arrays& a, std::size_t n, std::int32_t steps) noexcept {
   const float* __restrict sx = a.sx;
   const float* __restrict sy = a.sy;
   const float* __restrict sz = a.sz;
@@ -112,7 +112,9 @@ std::size_t step_all(const Arrays& a, std::size_t n) noexcept {
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t before = step[i];
     const std::int32_t moving = before < arrive[i] ? 1 : 0;
-    const std::int32_t k = before + moving;
+    // At most to the arrival step (so no overflow: arrive[i] - before >= 1).
+    const std::int32_t left = arrive[i] - before;
+    const std::int32_t k = before + (moving != 0 ? (steps < left ? steps : left) : 0);
     const float kf = static_cast<float>(k);
     const float p = kf * hi[i] + kf * lo[i];
     const float s = sin_0_half_pi(p);
@@ -237,14 +239,14 @@ void TurnSet::reserve(std::size_t n) {
   key_.reserve(n);
 }
 
-std::size_t TurnSet::step() noexcept {
+std::size_t TurnSet::step(std::int32_t steps) noexcept {
   const Arrays a{sx_.data(),       sy_.data(),       sz_.data(), sw_.data(),
                  ux_.data(),       uy_.data(),       uz_.data(), uw_.data(),
                  tx_.data(),       ty_.data(),       tz_.data(), tw_.data(),
                  phase_hi_.data(), phase_lo_.data(), arrive_step_.data(),
                  cx_.data(),       cy_.data(),       cz_.data(), cw_.data(),
                  step_.data()};
-  return step_all(a, size());
+  return step_all(a, size(), steps < 1 ? 1 : steps);
 }
 
 Quat TurnSet::orientation(Index i) const noexcept {

@@ -341,6 +341,16 @@ void Room::start_or_stop_turn(std::uint32_t slot) {
 
 TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
                          FrameSink& sink) {
+  // 0. The ticks skipped before this one (an overrun) moved every turn too:
+  // an orientation is a function of the tick number, so an overloaded server
+  // sends fewer frames but never slows objects down. Commands received
+  // meanwhile apply from this tick.
+  std::size_t arrived = 0;
+  if (missed > 0 && !turns_.empty()) {
+    constexpr std::uint64_t kMax = static_cast<std::uint64_t>(math::TurnSet::kMaxSteps);
+    arrived += turns_.step(static_cast<std::int32_t>(std::min<std::uint64_t>(missed, kMax)));
+  }
+
   // 1. Commands, in arrival order.
   applying_.swap(pending_);
   pending_by_source_.clear();
@@ -380,7 +390,7 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
   applying_.clear();
 
   // 2. One step for every moving object.
-  const std::size_t arrived = turns_.step();
+  arrived += turns_.step();
 
   // 3. The frame.
   sink.begin(tick, server_time);

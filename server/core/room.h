@@ -8,7 +8,10 @@
 //      where the object already is, q or -q, changes nothing),
 //   2. advances every moving object toward its target by at most
 //      max_speed * period of true 3D angle (rotsync::math::TurnSet, closed
-//      form from the start of each turn, so nothing drifts),
+//      form from the start of each turn, so nothing drifts); a tick after
+//      skipped ones (run_tick's `missed`) first advances the turns by the
+//      skipped ticks' steps, before its commands apply, so an orientation is
+//      a function of the tick number whatever the server skipped,
 //   3. reports to a FrameSink the objects whose orientation changed in this
 //      tick, and the objects created and deleted since the previous tick
 //      (an id at most once among the deletions; an id deleted and created

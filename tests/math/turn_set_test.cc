@@ -188,5 +188,30 @@ TEST(TurnSet, ZeroAngleArrivesAtFirstStepAndHugeTurnsAreCapped) {
   EXPECT_EQ(set.steps_to_arrive(1), TurnSet::kMaxSteps);
 }
 
+// Several steps at once land exactly where as many single steps do, bit for
+// bit, and stop at the arrival.
+TEST(TurnSet, ManyStepsAtOnceEqualAsManySingleSteps) {
+  Rng rng(77);
+  const std::vector<Turn> turns = random_turns(rng, 64, 0.5, 20);
+  TurnSet one, many;
+  for (std::uint32_t i = 0; i < turns.size(); ++i) {
+    one.add(i, turns[i].from, turns[i].target, turns[i].max);
+    many.add(i, turns[i].from, turns[i].target, turns[i].max);
+  }
+  std::size_t arrived_one = 0, arrived_many = 0;
+  for (const std::int32_t n : {1, 3, 7, 2, 50, 400}) {
+    for (std::int32_t k = 0; k < n; ++k) arrived_one += one.step();
+    arrived_many += many.step(n);
+    ASSERT_EQ(arrived_many, arrived_one) << n;
+    for (TurnSet::Index i = 0; i < many.size(); ++i) {
+      const glm::quat a = one.orientation_f(i), b = many.orientation_f(i);
+      ASSERT_EQ(std::memcmp(&a, &b, sizeof a), 0) << i << " after " << n;
+      ASSERT_EQ(one.steps_taken(i), many.steps_taken(i));
+      ASSERT_LE(many.steps_taken(i), many.steps_to_arrive(i));
+    }
+  }
+  EXPECT_EQ(arrived_many, turns.size());  // 463 steps: every turn of at most 180 degrees arrived
+}
+
 }  // namespace
 }  // namespace rotsync::math

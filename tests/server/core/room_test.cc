@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <map>
 #include <random>
 #include <set>
@@ -828,6 +829,45 @@ TEST_F(RoomIndexTest, SnapshotsAndCatchUpsIndexEveryObjectTheyCarry) {
   // d was created since: indexed; c existed (its index is known) and turned.
   EXPECT_EQ(c.indexed, (std::map<ObjectIndex, std::string>{{0, "d"}}));
   EXPECT_EQ(c.object_indexes, (std::map<std::string, ObjectIndex>{{"c", 2}, {"d", 0}}));
+}
+
+}  // namespace
+}  // namespace rotsync::core
+
+namespace rotsync::core {
+namespace {
+
+// An overloaded server skips ticks; an object's orientation at tick k is
+// the same whether or not the ticks before it ran.
+TEST(RoomSkippedTicks, AnOrientationIsAFunctionOfTheTickNumber) {
+  const auto run = [](const std::vector<Tick>& ticks) {
+    Room room("r", 60, Nanos(0));
+    for (int i = 0; i < 8; ++i) {
+      const std::string id = "o" + std::to_string(i);
+      EXPECT_TRUE(room.create_object({id, identity(), 0.5 + i, "", std::nullopt}).ok());
+      EXPECT_TRUE(room.enqueue({id, AbsoluteTarget{about_y(170 - 20.0 * i)}}).ok());
+    }
+    RecordingSink sink;
+    Tick previous = 0;
+    for (const Tick t : ticks) {
+      room.run_tick(t, Nanos(static_cast<std::int64_t>(t) * 16'666'667), t - previous - 1, sink);
+      previous = t;
+    }
+    std::map<std::string, glm::quat> out;
+    for (const ObjectInfo& o : room.list_objects("", 100)) out[o.id] = glm::quat(o.orientation);
+    return std::make_pair(out, sink.last().objects.size());
+  };
+  std::vector<Tick> every;
+  for (Tick t = 1; t <= 90; ++t) every.push_back(t);
+  const auto [all, all_changed] = run(every);
+  // Ticks 2..40 and 61..88 skipped: the first tick after each gap catches up.
+  const auto [gappy, gappy_changed] = run({1, 41, 42, 60, 89, 90});
+  ASSERT_EQ(all.size(), gappy.size());
+  for (const auto& [id, q] : all) {
+    const glm::quat g = gappy.at(id);
+    EXPECT_EQ(std::memcmp(&q, &g, sizeof q), 0) << id;
+  }
+  EXPECT_EQ(all_changed, gappy_changed);
 }
 
 }  // namespace

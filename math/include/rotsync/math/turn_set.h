@@ -66,10 +66,12 @@ class TurnSet {
   void clear() noexcept;
   void reserve(std::size_t n);
 
-  // Advances every turn by one step. Returns the number of turns that
-  // arrived in this step. Arrived turns stay in the set, with orientation()
-  // == target(), until erased: stepping them again changes nothing.
-  std::size_t step() noexcept;
+  // Advances every turn by `steps` steps (1 or more; at most to its
+  // arrival): the same orientation, bit for bit, as that many calls of
+  // step(1). Returns the number of turns that arrived in this call.
+  // Arrived turns stay in the set, with orientation() == target(), until
+  // erased: stepping them again changes nothing.
+  std::size_t step(std::int32_t steps = 1) noexcept;
 
   std::size_t size() const noexcept { return key_.size(); }
   bool empty() const noexcept { return key_.empty(); }
