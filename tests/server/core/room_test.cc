@@ -733,14 +733,15 @@ TEST_F(RoomTest, TicksOnTheScheduleWithASimulatedClock) {
   ASSERT_TRUE(t1.has_value());
   EXPECT_EQ(t1->tick, 1u);
   EXPECT_EQ(out.last().time, std::chrono::milliseconds(20));
-  // A 70 ms stall: ticks 2 and 3 are skipped, tick 4 runs, one step only.
+  // A 70 ms stall: ticks 2 and 3 are skipped, tick 4 runs, and the turn
+  // moved in the skipped ticks too: three steps.
   const Quat before = r.get_object("a")->orientation;
   clock.advance(std::chrono::milliseconds(70));
   const auto t4 = r.tick_if_due(clock.now(), out);
   ASSERT_TRUE(t4.has_value());
   EXPECT_EQ(t4->tick, 4u);
   EXPECT_EQ(t4->missed, 2u);
-  EXPECT_NEAR(angle_between(before, r.get_object("a")->orientation), 1.0 / 50, 1e-6);
+  EXPECT_NEAR(angle_between(before, r.get_object("a")->orientation), 3 * 1.0 / 50, 1e-6);
 }
 
 }  // namespace
