@@ -7,6 +7,9 @@ const { RotsyncClient } = require('./src/client');
 const { Target } = require('./src/target');
 const { RotsyncError } = require('./src/errors');
 const { RoomState } = require('./src/room_state');
+const {
+  InterpolatedRoom, InterpolationStatus, slerp, localClockNs,
+} = require('./src/interpolation');
 const { FrameStream, SyncStream, TargetPusher } = require('./src/streams');
 const { CompactDecoder, CompactFrameError } = require('./src/compact');
 const { DEFAULT_PROTO_ROOT } = require('./src/proto');
@@ -29,6 +32,10 @@ module.exports = {
   RotsyncClient,
   Target,
   RoomState,
+  InterpolatedRoom,
+  InterpolationStatus,
+  slerp,
+  localClockNs,
   RotsyncError,
   PlaintextTokenError,
   tlsFiles,

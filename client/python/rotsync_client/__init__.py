@@ -12,6 +12,8 @@ from .compact import CompactDecoder, CompactFrameError
 from .errors import (AlreadyExistsError, InvalidArgumentError, NotFoundError,
                      PermissionDeniedError, ResourceExhaustedError, RotsyncError,
                      UnauthenticatedError, UnavailableError)
+from .interpolation import (EXTRAPOLATED, HELD, INTERPOLATED, InterpolatedRoom,
+                            InterpolatedSample, slerp)
 from .room_state import RoomState
 from .streams import Subscription, SyncStream, TargetPusher
 from .targets import Target
@@ -23,5 +25,6 @@ __all__ = [
     "Subscription", "SyncStream", "TargetPusher", "RotsyncError", "InvalidArgumentError",
     "NotFoundError", "AlreadyExistsError", "ResourceExhaustedError", "UnavailableError",
     "UnauthenticatedError", "PermissionDeniedError", "PlaintextTokenError", "tls_files",
-    "is_loopback_target", "CompactDecoder", "CompactFrameError",
+    "is_loopback_target", "CompactDecoder", "CompactFrameError", "InterpolatedRoom",
+    "InterpolatedSample", "slerp", "INTERPOLATED", "HELD", "EXTRAPOLATED",
 ]

@@ -27,10 +27,11 @@ if(TARGET rotsyncd)
   endforeach()
 
   # No server (label "unit"): the COMPACT decoder against frames a test-side
-  # encoder builds from the proto's spec, and the golden frames of the
-  # server's C++ encoder (tests/data/wire/compact_frames.json; fails, not
-  # skips, while that file is missing).
-  foreach(_name compact compact_golden)
+  # encoder builds from the proto's spec, the golden frames of the server's
+  # C++ encoder (tests/data/wire/compact_frames.json; fails, not skips,
+  # while that file is missing), and InterpolatedRoom (slerp against the
+  # closed form, 144 Hz renders from 20 Hz frames, holds, the clock offset).
+  foreach(_name compact compact_golden interpolation)
     add_test(NAME client_node_${_name}
       COMMAND ${ROTSYNC_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/${_name}.test.js
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

@@ -29,3 +29,23 @@ it('examples/demo.js creates a room, pushes targets and prints frames', async ()
   // The demo deletes its room.
   assert.deepEqual((await ctx.client.listRoomsPage()).rooms, []);
 });
+
+const INTERPOLATE = path.resolve(__dirname, '../../../client/node/examples/interpolate.js');
+
+it('examples/interpolate.js prints 144 Hz renders from 20 Hz frames', async () => {
+  const { code, stdout, stderr } = await new Promise((resolve) => {
+    execFile(process.execPath, [INTERPOLATE, ctx.server.address, '-', '1'], { timeout: 3 * WAIT_MS },
+      (err, out, errOut) => resolve({ code: err ? err.code : 0, stdout: out, stderr: errOut }));
+  });
+  assert.equal(code, 0, `interpolate.js failed\n${stdout}\n${stderr}`);
+  const lines = stdout.trim().split('\n');
+  const renders = lines.filter((l) => / s {2}(interpolated|held) +spinner {2}yaw +[-+]\d+\.\d+ deg/.test(l));
+  // 144 lines in a second; a loaded machine may print fewer, never as few
+  // as the frames.
+  assert.ok(renders.filter((l) => l.includes('interpolated')).length >= 40, stdout);
+  const summary = /^(\d+) renders from (\d+) frames; delay 100\.0 ms/.exec(lines[lines.length - 1]);
+  assert.ok(summary, stdout);
+  assert.ok(Number(summary[2]) < renders.length / 3, stdout);
+  // The example deletes the room it made.
+  assert.deepEqual((await ctx.client.listRoomsPage()).rooms, []);
+});

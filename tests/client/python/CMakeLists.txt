@@ -59,3 +59,25 @@ set_tests_properties(client_python_compact_streams PROPERTIES
   LABELS "service"
   TIMEOUT 180
   ENVIRONMENT "ROTSYNCD=$<TARGET_FILE:rotsyncd>;ROTSYNC_TEST_STUBS=${ROTSYNC_PYTHON_STUBS};ROTSYNC_PYTHON_STUBS=${ROTSYNC_PYTHON_STUBS}")
+
+# InterpolatedRoom (client-side interpolation), no server (label "unit"):
+# slerp against scipy's Slerp (Debian's python3-scipy), a constant-speed
+# turn sampled at 144 Hz from 20 Hz frames, holds, sign flips, DELTAs
+# without an object, removals and snapshots, extrapolation, the clock offset.
+add_test(NAME client_python_interpolation
+  COMMAND ${ROTSYNC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_interpolation.py -v
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(client_python_interpolation PROPERTIES
+  LABELS "unit"
+  TIMEOUT 60
+  ENVIRONMENT "ROTSYNC_PYTHON_STUBS=${ROTSYNC_PYTHON_STUBS}")
+
+# The same against a real rotsyncd: a turn about +Y with
+# frame_interval_ticks=3, sampled between frames; examples/interpolate.py.
+add_test(NAME client_python_interpolation_service
+  COMMAND ${ROTSYNC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_interpolation_service.py -v
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(client_python_interpolation_service PROPERTIES
+  LABELS "service"
+  TIMEOUT 120
+  ENVIRONMENT "ROTSYNCD=$<TARGET_FILE:rotsyncd>;ROTSYNC_TEST_STUBS=${ROTSYNC_PYTHON_STUBS};ROTSYNC_PYTHON_STUBS=${ROTSYNC_PYTHON_STUBS}")

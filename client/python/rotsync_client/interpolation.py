@@ -1,0 +1,326 @@
+"""InterpolatedRoom: a stream's objects shown a little in the past, by slerp
+between the frames around the render time (the Source engine's "render
+100 ms behind, interpolate between snapshots").
+
+A frame comes every few ticks (20 a second at 60 Hz with
+frame_interval_ticks=3) while a display draws at 60 to 144 Hz. Drawing the
+latest frame makes objects step; drawing the present would need the next
+frame. So the view runs `delay` behind the server (default: two frame
+intervals, so that one late frame still leaves a frame on each side of
+the render time) and slerps between the two frames around it:
+
+    room = InterpolatedRoom()
+    while running:                        # once per display frame
+        for frame in arrived_frames():    # e.g. next_frame(timeout=0) until TimeoutError
+            room.add_frame(frame)         # received now (time.time_ns())
+        view = room.sample()              # now - clock offset - delay
+        for object_id, q in view.orientations.items():
+            draw(object_id, q, view.statuses[object_id])
+
+Times are integer nanoseconds: server times since the Unix epoch (as
+Frame.server_time_ns), local times on the `clock` (default time.time_ns;
+any clock works, as the offset between the two is measured). Quaternions
+are (x, y, z, w) tuples, unit length, sign-continuous along each object's
+history (q and -q are the same orientation).
+
+Pure: no threads, no I/O; only add_frame() and sample() without a time
+read the clock. Not thread-safe: feed and sample it from one thread (or
+under one lock).
+"""
+import bisect
+import math
+import time
+from collections import deque
+from dataclasses import dataclass
+from typing import Dict, Optional
+
+from .types import Frame, Quat
+
+INTERPOLATED = "interpolated"  # between two samples (or a known hold)
+HELD = "held"                  # no sample that far: the nearest one, unchanged
+EXTRAPOLATED = "extrapolated"  # past the newest frame, continuing the last step
+
+# Below this angle (radians, between the two unit quaternions as 4D
+# vectors) slerp's weights are 0/0 in floating point: normalized lerp is
+# then exact to far below double precision (its error is O(angle^3)).
+_NLERP_ANGLE = 1e-6
+# A DELTA this many frame intervals after the previous frame follows an
+# idle gap (see InterpolatedRoom).
+_GAP_INTERVALS = 1.5
+_INTERVAL_DIFFS = 15  # consecutive frame differences the interval's median is over
+
+
+def _normalized(q) -> Quat:
+    x, y, z, w = q
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    return (x / n, y / n, z / n, w / n)
+
+
+def slerp(a: Quat, b: Quat, u: float) -> Quat:
+    """Spherical linear interpolation from unit quaternion a (u = 0) to b
+    (u = 1), the short way (b's sign flipped when a . b < 0), at constant
+    angular speed; u outside [0, 1] extrapolates along the same rotation.
+    Returns a unit (x, y, z, w) tuple. Nearly equal inputs (a 4D angle
+    below 1e-6 rad) use normalized lerp."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    if ax * bx + ay * by + az * bz + aw * bw < 0.0:
+        bx, by, bz, bw = -bx, -by, -bz, -bw
+    # The angle between a and b as 4D vectors, by atan2: acos(dot) loses
+    # half the digits near 0.
+    diff = math.sqrt((bx - ax) ** 2 + (by - ay) ** 2 + (bz - az) ** 2 + (bw - aw) ** 2)
+    total = math.sqrt((bx + ax) ** 2 + (by + ay) ** 2 + (bz + az) ** 2 + (bw + aw) ** 2)
+    theta = 2.0 * math.atan2(diff, total)
+    if theta < _NLERP_ANGLE:
+        wa, wb = 1.0 - u, u
+    else:
+        s = math.sin(theta)
+        wa, wb = math.sin((1.0 - u) * theta) / s, math.sin(u * theta) / s
+    return _normalized((wa * ax + wb * bx, wa * ay + wb * by, wa * az + wb * bz,
+                        wa * aw + wb * bw))
+
+
+@dataclass(frozen=True)
+class InterpolatedSample:
+    """What InterpolatedRoom.sample() returns.
+
+    render_server_ns: the server time shown (ns since the epoch), None
+    before any frame. status: where that time is in the stream's window:
+    HELD before its oldest kept frame (or before any frame) and past its
+    newest one without extrapolation, EXTRAPOLATED past the newest with
+    max_extrapolation_ns > 0, else INTERPOLATED. orientations: object id ->
+    (x, y, z, w); statuses: object id -> INTERPOLATED, HELD or
+    EXTRAPOLATED, for that object (HELD also for one created after the
+    render time, shown as it first appeared)."""
+    render_server_ns: Optional[int]
+    status: str
+    orientations: Dict[str, Quat]
+    statuses: Dict[str, str]
+
+
+class _Track:
+    """One object's samples: increasing server times (ns) and unit
+    quaternions, each sign-aligned with the one before."""
+    __slots__ = ("times", "quats")
+
+    def __init__(self, t, q):
+        self.times = [t]
+        self.quats = [q]
+
+    def add(self, hold_ns, t, q, boundary_ns, limit):
+        """The object unchanged until hold_ns, then q at t."""
+        last = self.quats[-1]
+        if hold_ns > self.times[-1]:
+            self.times.append(hold_ns)
+            self.quats.append(last)
+        if sum(p * r for p, r in zip(last, q)) < 0.0:
+            q = (-q[0], -q[1], -q[2], -q[3])
+        if t == self.times[-1]:
+            self.quats[-1] = q
+        else:
+            self.times.append(t)
+            self.quats.append(q)
+        # Keep one sample at or before the boundary: it holds until the next.
+        drop = max(len(self.times) - limit, bisect.bisect_right(self.times, boundary_ns) - 1)
+        if drop > 0:
+            del self.times[:drop]
+            del self.quats[:drop]
+
+    def at(self, t, newest_ns, max_extrapolation_ns):
+        times, quats = self.times, self.quats
+        if t < times[0]:
+            return quats[0], HELD
+        last = times[-1]
+        if t >= last:
+            # Every frame after the last sample left the object unchanged.
+            if t <= newest_ns:
+                return quats[-1], INTERPOLATED
+            if max_extrapolation_ns <= 0:
+                return quats[-1], HELD
+            if newest_ns > last or len(times) < 2:
+                return quats[-1], EXTRAPOLATED  # its last step: none
+            dt = min(t - newest_ns, max_extrapolation_ns)
+            return slerp(quats[-2], quats[-1], 1.0 + dt / (last - times[-2])), EXTRAPOLATED
+        i = bisect.bisect_right(times, t)  # times[i - 1] <= t < times[i]
+        t1, t2 = times[i - 1], times[i]
+        return slerp(quats[i - 1], quats[i], (t - t1) / (t2 - t1)), INTERPOLATED
+
+
+class InterpolatedRoom:
+    """A stream's objects as interpolated orientations at a render time.
+
+    Feed it every Frame of one Subscription or SyncStream, in order, with
+    the local time each was received (add_frame); ask it for the
+    orientations at a local render time (sample). The frames are applied
+    as RoomState applies them (a SNAPSHOT replaces everything, history
+    included; removals first, then creations and changes; a removed object
+    disappears at once), and each object keeps its recent samples
+    (server_time_ns, orientation): at most those of the last `history`
+    frames, plus the one before, which holds until the next.
+
+    An object absent from a frame did not change: it is held at its
+    previous orientation until that frame's time, so between two frames of
+    which only the first carries it, it is constant, and its next change
+    is interpolated from the last frame before it. Likewise, the server
+    sends nothing while nothing changes (but a heartbeat, an empty DELTA,
+    once per its idle interval): a DELTA that comes more than 1.5 frame
+    intervals after the previous frame holds the objects it changes until
+    one interval before it. (COALESCED frames, which follow frames the
+    server skipped, are interpolated over their whole gap.)
+
+    Clock offset: local time minus server time, the smallest
+    received_ns - server_time_ns over the last `offset_window` frames (the
+    least-delayed frame: network jitter only adds to it); set_clock_offset
+    overrides it. The render time in server time is then
+    render_local_ns - offset - delay.
+
+    delay_ns: how far behind the server to render (ns); None: two frame
+    intervals, the interval being the median of the last 15 differences
+    between consecutive frames that carry something (heartbeats are left
+    out), or frame_interval_ns when given (tick period times
+    frame_interval_ticks). Keep history frames longer than the delay.
+
+    max_extrapolation_ns: past the newest frame, 0 (default) holds every
+    object there; more continues each object's last step at its speed, for
+    at most that long past the newest frame, then holds.
+    """
+
+    def __init__(self, delay_ns: Optional[int] = None, *, max_extrapolation_ns: int = 0,
+                 frame_interval_ns: Optional[int] = None, history: int = 32,
+                 offset_window: int = 64, clock=time.time_ns):
+        if delay_ns is not None and delay_ns < 0:
+            raise ValueError(f"delay_ns must be >= 0 or None, not {delay_ns}")
+        if max_extrapolation_ns < 0:
+            raise ValueError(f"max_extrapolation_ns must be >= 0, not {max_extrapolation_ns}")
+        if frame_interval_ns is not None and frame_interval_ns <= 0:
+            raise ValueError(f"frame_interval_ns must be > 0 or None, not {frame_interval_ns}")
+        if history < 2:
+            raise ValueError(f"history must be at least 2 frames, not {history}")
+        if offset_window < 1:
+            raise ValueError(f"offset_window must be at least 1 frame, not {offset_window}")
+        self._fixed_delay = delay_ns
+        self._max_extrapolation = max_extrapolation_ns
+        self._fixed_interval = frame_interval_ns
+        self._history = history
+        self._clock = clock
+        self._arrivals = deque(maxlen=offset_window)  # received - server, per frame
+        self._fixed_offset = None
+        self._diffs = deque(maxlen=_INTERVAL_DIFFS)
+        self._last_content_ns = None
+        self.clear()
+
+    def clear(self) -> None:
+        """Forgets the objects and frames (for a new stream); keeps the
+        clock offset's measurements and the frame interval's."""
+        self._tracks = {}
+        self._frame_times = deque(maxlen=self._history)  # since the last SNAPSHOT
+        self.tick = 0  # of the last frame added
+        self.newest_server_ns = None  # of the last frame added
+
+    # --- feeding ---
+
+    def add_frame(self, frame: Frame, received_ns: Optional[int] = None) -> None:
+        """Applies one frame, received at local time received_ns (default:
+        the clock, now). Frames must come in order of server time (a
+        SNAPSHOT may start again anywhere); ValueError otherwise."""
+        t = frame.server_time_ns
+        snapshot = frame.kind == "SNAPSHOT"
+        previous = self.newest_server_ns
+        if previous is not None and t < previous and not snapshot:
+            raise ValueError(f"frame at {t} ns is older than the previous one ({previous} ns)")
+        received = self._clock() if received_ns is None else received_ns
+        self._arrivals.append(received - t)
+        if snapshot or frame.objects or frame.removed:
+            if self._last_content_ns is not None and t > self._last_content_ns:
+                self._diffs.append(t - self._last_content_ns)
+            self._last_content_ns = t
+        if snapshot:
+            self.clear()
+            previous = None
+        hold = previous
+        interval = self.frame_interval_ns
+        if (frame.kind == "DELTA" and previous is not None and interval is not None
+                and t - previous > _GAP_INTERVALS * interval):
+            hold = t - interval  # idle until the frame slot before this one
+        self._frame_times.append(t)
+        boundary = self._frame_times[0]
+        limit = 2 * self._history + 1
+        for object_id in frame.removed:
+            self._tracks.pop(object_id, None)
+        for object_id, state in frame.objects.items():
+            q = _normalized(getattr(state, "orientation", state))
+            track = self._tracks.get(object_id)
+            if track is None:
+                self._tracks[object_id] = _Track(t, q)
+            else:
+                track.add(hold, t, q, boundary, limit)
+        self.tick = frame.tick
+        self.newest_server_ns = t
+
+    def set_clock_offset(self, offset_ns: Optional[int]) -> None:
+        """Fixes local time minus server time (ns), e.g. from a clock sync
+        of your own; None goes back to the estimate from the frames."""
+        self._fixed_offset = offset_ns
+
+    # --- what it measured ---
+
+    @property
+    def clock_offset_ns(self) -> Optional[int]:
+        """Local time minus server time (ns): the one set, else the
+        smallest over the recent frames; None before any frame."""
+        if self._fixed_offset is not None:
+            return self._fixed_offset
+        return min(self._arrivals) if self._arrivals else None
+
+    @property
+    def frame_interval_ns(self) -> Optional[int]:
+        """The server time between frames (ns): the one given, else the
+        median of the recent differences; None before two frames."""
+        if self._fixed_interval is not None:
+            return self._fixed_interval
+        if not self._diffs:
+            return None
+        return sorted(self._diffs)[(len(self._diffs) - 1) // 2]
+
+    @property
+    def delay_ns(self) -> int:
+        """How far behind the server sample() renders (ns): the one given,
+        else two frame intervals (0 while the interval is unknown)."""
+        if self._fixed_delay is not None:
+            return self._fixed_delay
+        interval = self.frame_interval_ns
+        return 0 if interval is None else 2 * interval
+
+    def __contains__(self, object_id) -> bool:
+        return object_id in self._tracks
+
+    def __len__(self) -> int:
+        return len(self._tracks)
+
+    # --- sampling ---
+
+    def sample(self, render_local_ns: Optional[int] = None) -> InterpolatedSample:
+        """Every object's orientation at server time render_local_ns -
+        clock offset - delay (render_local_ns default: the clock, now)."""
+        offset = self.clock_offset_ns
+        if offset is None:
+            return InterpolatedSample(None, HELD, {}, {})
+        local = self._clock() if render_local_ns is None else render_local_ns
+        return self.sample_at_server(local - offset - self.delay_ns)
+
+    def sample_at_server(self, render_server_ns: int) -> InterpolatedSample:
+        """Every object's orientation at a server time (ns since the
+        epoch), without offset or delay."""
+        t = render_server_ns
+        newest = self.newest_server_ns
+        if newest is None or t < self._frame_times[0]:
+            status = HELD
+        elif t <= newest:
+            status = INTERPOLATED
+        else:
+            status = EXTRAPOLATED if self._max_extrapolation > 0 else HELD
+        orientations, statuses = {}, {}
+        for object_id, track in self._tracks.items():
+            orientations[object_id], statuses[object_id] = track.at(
+                t, newest, self._max_extrapolation)
+        return InterpolatedSample(t, status, orientations, statuses)
