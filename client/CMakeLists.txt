@@ -6,6 +6,7 @@ find_package(gRPC CONFIG REQUIRED)
 add_library(rotsync_client
   src/client.cc
   src/compact_decoder.cc
+  src/interpolated_room.cc
   src/convert.cc
   src/credentials.cc
   src/room_state.cc

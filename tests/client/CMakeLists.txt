@@ -38,6 +38,14 @@ rotsync_warnings(rotsync_client_compact_test)
 gtest_discover_tests(rotsync_client_compact_test
   PROPERTIES LABELS "unit" TIMEOUT 60)
 
+# InterpolatedRoom (no server; label "unit").
+add_executable(rotsync_client_interpolated_room_test interpolated_room_test.cc)
+target_link_libraries(rotsync_client_interpolated_room_test PRIVATE
+  rotsync::client GTest::gtest_main)
+rotsync_warnings(rotsync_client_interpolated_room_test)
+gtest_discover_tests(rotsync_client_interpolated_room_test
+  PROPERTIES LABELS "unit" TIMEOUT 60)
+
 add_executable(rotsync_client_room_state_test room_state_test.cc)
 target_link_libraries(rotsync_client_room_state_test PRIVATE
   rotsync::client GTest::gtest_main)

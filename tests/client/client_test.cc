@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -19,6 +20,7 @@
 #include <gtest/gtest.h>
 
 #include "rotsync/client/client.h"
+#include "rotsync/client/room_state.h"
 #include "rotsync/math/quaternion.h"
 #include "tests/support/rotsyncd_process.h"
 #include "tests/support/stream_watchdog.h"
@@ -708,6 +710,91 @@ TEST_F(ClientTest, SubscribeTurnsAtMostMaxSpeedPerTick) {
   auto obj = client_->get_object(room_, "a");
   ASSERT_TRUE(obj.ok());
   EXPECT_TRUE(obj->at_target);
+}
+
+// COMPACT frames decode to the same objects as PROTO frames of the same
+// ticks, within the bound the frames state; a frame interval sends frames
+// at its multiples only; a PROTO stream resumes from a tick it held.
+TEST_F(ClientTest, CompactFramesIntervalsAndResume) {
+  make_room(100);
+  for (int i = 0; i < 20; ++i) make_object("o" + std::to_string(i), 2.0);
+  Subscription proto = client_->subscribe(room_);
+  SubscribeOptions compact_options;
+  compact_options.encoding = FrameEncoding::kCompact;
+  compact_options.frame_interval_ticks = 3;
+  Subscription compact = client_->subscribe(room_, compact_options);
+  StreamWatchdog dog_p(proto, seconds(20));
+  StreamWatchdog dog_c(compact, seconds(20));
+  TargetList targets;
+  for (int i = 0; i < 20; ++i) {
+    targets.push_back({"o" + std::to_string(i), Target::axis_angle(Vec3(0, 1, 0), 1.0 + 0.1 * i,
+                                                                   math::AngleUnit::kRadians)});
+  }
+  ASSERT_TRUE(client_->batch_set_targets(room_, targets).ok());
+
+  std::map<std::uint64_t, RoomState> by_tick;  // the PROTO stream's state after each tick
+  RoomState p, c;
+  int compared = 0;
+  for (int frames = 0; frames < 400 && compared < 15; ++frames) {
+    auto cf = compact.next();
+    ASSERT_TRUE(cf.has_value()) << compact.status();
+    EXPECT_GT(cf->max_error_deg, 0);
+    if (cf->kind != FrameKind::kSnapshot) {
+      EXPECT_EQ(cf->tick % 3, 0u) << cf->tick;
+    }
+    c.apply(*cf);
+    while (p.tick() < cf->tick) {
+      auto pf = proto.next();
+      ASSERT_TRUE(pf.has_value()) << proto.status();
+      p.apply(*pf);
+      by_tick[p.tick()] = p;
+    }
+    const auto same = by_tick.find(cf->tick);
+    if (same == by_tick.end() || !c.has_snapshot()) continue;
+    ASSERT_EQ(same->second.size(), c.size());
+    for (const auto& [id, state] : same->second.objects()) {
+      const ObjectState* mine = c.find(id);
+      ASSERT_NE(mine, nullptr) << id;
+      EXPECT_LE(math::angle_between(mine->orientation, state.orientation) * 180 / math::kPi,
+                cf->max_error_deg + 1e-9)
+          << id << " tick " << cf->tick;
+    }
+    ++compared;
+  }
+  EXPECT_GE(compared, 15);
+
+  // Resume: a new PROTO stream from the last frame the old one applied
+  // (its tick and server time), while the room goes on turning.
+  auto f = proto.next();
+  ASSERT_TRUE(f.has_value()) << proto.status();
+  p.apply(*f);
+  SubscribeOptions resume;
+  resume.resume_from_tick = f->tick;
+  resume.resume_tick_time = f->server_time;
+  Subscription resumed = client_->subscribe(room_, resume);
+  StreamWatchdog dog_r(resumed, seconds(10));
+  auto first = resumed.next();
+  ASSERT_TRUE(first.has_value()) << resumed.status();
+  EXPECT_EQ(first->kind, FrameKind::kCoalesced);
+  RoomState r = p;
+  r.apply(*first);
+  EXPECT_EQ(r.size(), 20u);
+  // A resume with a time the room never had starts over with a snapshot.
+  resume.resume_tick_time += std::chrono::nanoseconds(1);
+  Subscription stranger = client_->subscribe(room_, resume);
+  StreamWatchdog dog_s(stranger, seconds(10));
+  auto snap = stranger.next();
+  ASSERT_TRUE(snap.has_value()) << stranger.status();
+  EXPECT_EQ(snap->kind, FrameKind::kSnapshot);
+  EXPECT_EQ(snap->objects.size(), 20u);
+  // COMPACT resume is refused, naming the field.
+  SubscribeOptions bad = compact_options;
+  bad.resume_from_tick = f->tick;
+  bad.resume_tick_time = f->server_time;
+  Subscription refused = client_->subscribe(room_, bad);
+  EXPECT_FALSE(refused.next().has_value());
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("resume_from_tick"), std::string::npos);
 }
 
 TEST_F(ClientTest, SubscribeFiltersAndEuler) {
