@@ -265,6 +265,7 @@ void FrameReader::reset(Depth depth) {
   compact_.component_bits = 0;
   compact_.removed = compact_.changed = compact_.orientations = {};
   compact_.entries.clear();
+  compact_removed_ = compact_changed_ = 0;
   object_count_ = 0;
   tick_ = 0;
   seconds_ = 0;
@@ -319,6 +320,8 @@ bool FrameReader::count_pieces(const Piece* pieces, std::size_t n) {
     }
     c.set_limit(c.total());
   }
+  object_count_ += compact_changed_;
+  removed_ += compact_removed_;
   return true;
 }
 
@@ -337,6 +340,8 @@ bool FrameReader::parse(const std::uint8_t* data, std::size_t size, Depth depth)
       return false;
     }
   }
+  object_count_ += compact_changed_;
+  removed_ += compact_removed_;
   return true;
 }
 
@@ -408,12 +413,12 @@ bool FrameReader::parse_compact(const std::uint8_t* p, const std::uint8_t* end) 
           }
         }
         compact_.entries.emplace_back(static_cast<std::uint32_t>(index), id);
-      } else if (field == 4) {
-        compact_.removed = view(b, e);
-        if (!count_index_list(b, e, removed_)) return false;
-      } else if (field == 5) {
-        compact_.changed = view(b, e);
-        if (!count_index_list(b, e, object_count_)) return false;
+      } else if (field == 4 || field == 5) {
+        // A bytes field: the last occurrence wins, as in protobuf's merge.
+        std::size_t n = 0;
+        if (!count_index_list(b, e, n)) return false;
+        (field == 4 ? compact_.removed : compact_.changed) = view(b, e);
+        (field == 4 ? compact_removed_ : compact_changed_) = n;
       } else {
         compact_.orientations = view(b, e);
       }

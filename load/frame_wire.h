@@ -79,9 +79,13 @@ class FrameReader {
   std::size_t removed_count() const { return removed_; }
   std::size_t object_count() const { return object_count_; }
   const std::vector<WireObject>& objects() const { return objects_; }
-  // COMPACT frames (Frame.compact): object_count() and removed_count() are
-  // the lengths of its index lists; with kObjects, compact() has its pieces.
+  // COMPACT frames (Frame.compact): object_count() and removed_count()
+  // include the lengths of its index lists (the last of each, as protobuf
+  // merges), compact_object_count() the first alone; with kObjects,
+  // compact() has its pieces.
   const WireCompact& compact() const { return compact_; }
+  std::size_t compact_object_count() const { return compact_changed_; }
+  std::size_t compact_removed_count() const { return compact_removed_; }
 
   // Decodes one object's orientation (all its `orientation = 2` fields,
   // merged); false when that part of the object is malformed.
@@ -103,6 +107,7 @@ class FrameReader {
   Depth depth_ = Depth::kObjects;
   std::vector<WireObject> objects_;  // capacity kept across frames
   WireCompact compact_;
+  std::size_t compact_removed_ = 0, compact_changed_ = 0;
 };
 
 }  // namespace rotsync::load::internal

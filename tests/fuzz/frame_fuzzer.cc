@@ -23,6 +23,7 @@
 
 #include "load/frame_wire.h"
 #include "rotsync/v1/rotsync.pb.h"
+#include <google/protobuf/io/coded_stream.h>
 #include <google/protobuf/stubs/logging.h>
 
 #include "tests/fuzz/fuzz_check.h"
@@ -40,6 +41,17 @@ bool same_head(const FrameReader& a, const FrameReader& b) {
 }
 
 bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// The indexes in a COMPACT index list (pairs of varints (gap, extra)), read
+// with protobuf's own varint reader; the reader accepted the frame, so the
+// list is well formed.
+std::uint64_t index_list_size(const std::string& list) {
+  google::protobuf::io::CodedInputStream in(reinterpret_cast<const std::uint8_t*>(list.data()),
+                                            static_cast<int>(list.size()));
+  std::uint64_t n = 0, gap = 0, extra = 0;
+  while (in.ReadVarint64(&gap) && in.ReadVarint64(&extra)) n += extra + 1;
+  return n;
+}
 
 }  // namespace
 
@@ -76,8 +88,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (read_objects) {
     FUZZ_CHECK(read_count, "what kObjects reads, kCount reads");
     FUZZ_CHECK(same_head(objects, counted), "both depths read the same frame");
-    FUZZ_CHECK(objects.objects().size() == objects.object_count(),
-               "the objects listed are the objects counted");
+    FUZZ_CHECK(objects.objects().size() + objects.compact_object_count() ==
+                   objects.object_count(),
+               "the objects listed (and the COMPACT ones) are the objects counted");
   }
 
   rotsync::v1::SubscribeResponse response;
@@ -100,10 +113,28 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                  objects.nanos() == f.server_time().nanos(),
              "the time protobuf reads");
   FUZZ_CHECK(objects.kind() == static_cast<std::int32_t>(f.kind()), "the kind protobuf reads");
-  FUZZ_CHECK(objects.removed_count() == static_cast<std::size_t>(f.removed_object_ids_size()),
+  const std::uint64_t compact_removed = index_list_size(f.compact().removed());
+  const std::uint64_t compact_changed = index_list_size(f.compact().changed());
+  FUZZ_CHECK(objects.removed_count() ==
+                 static_cast<std::size_t>(f.removed_object_ids_size()) + compact_removed,
              "the removals protobuf reads");
-  FUZZ_CHECK(objects.object_count() == static_cast<std::size_t>(f.objects_size()),
+  FUZZ_CHECK(objects.object_count() ==
+                 static_cast<std::size_t>(f.objects_size()) + compact_changed,
              "the objects protobuf reads");
+  FUZZ_CHECK(objects.compact().present == f.has_compact(), "COMPACT where protobuf sees it");
+  FUZZ_CHECK(objects.compact().component_bits == f.compact().component_bits(),
+             "the component bits protobuf reads");
+  FUZZ_CHECK(objects.compact().orientations == f.compact().orientations(),
+             "the orientations protobuf reads");
+  FUZZ_CHECK(objects.compact().entries.size() ==
+                 static_cast<std::size_t>(f.compact().index_entries_size()),
+             "the index entries protobuf reads");
+  for (int i = 0; i < f.compact().index_entries_size(); ++i) {
+    const auto& e = f.compact().index_entries(i);
+    const auto& mine = objects.compact().entries[static_cast<std::size_t>(i)];
+    FUZZ_CHECK(mine.first == e.index() && mine.second == e.object_id(),
+               "the index entry protobuf reads");
+  }
   for (int i = 0; i < f.objects_size(); ++i) {
     const auto k = static_cast<std::size_t>(i);
     const rotsync::v1::ObjectState& o = f.objects(i);

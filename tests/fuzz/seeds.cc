@@ -23,6 +23,7 @@
 #include "rotsync/v1/rotsync.pb.h"
 #include "server/auth/base64url.h"
 #include "server/auth/signer.h"
+#include "server/codec/compact_frame_encoder.h"
 #include "server/codec/frame_encoder.h"
 #include "server/codec/model_codec.h"
 #include "server/config/settings_table.h"
@@ -418,6 +419,23 @@ void frame_seeds(Writer& w) {
   all.set_kind(v1::FRAME_KIND_DELTA);
   room.run_tick(1000, core::Nanos(1'000'000'000'000), 7, all);
   put_frame("heartbeat", all);
+  // COMPACT: a snapshot (every index entered), a turn, a deletion.
+  codec::CompactFrameEncoder compact("match-1", {}, 10, codec::WallClock{});
+  const auto put_compact = [&w](const std::string& name, codec::CompactFrameEncoder& e) {
+    w.put(name, 0x07, e.bytes());
+    w.put(name + "-split", 0x42, e.bytes());
+  };
+  compact.set_kind(v1::FRAME_KIND_SNAPSHOT);
+  room.snapshot(compact);
+  put_compact("compact-snapshot", compact);
+  if (!room.enqueue({"ship", core::AbsoluteTarget{math::quat_xyzw(0, 0, 0.7071068, 0.7071068)}})
+           .ok() ||
+      !room.delete_object("turret-1").ok()) {
+    std::exit(1);
+  }
+  compact.set_kind(v1::FRAME_KIND_DELTA);
+  room.run_tick(1001, core::Nanos(1'000'016'666'667), 0, compact);
+  put_compact("compact-delta", compact);
   // The same frame as protobuf writes a SyncResponse, with unknown fields.
   v1::SyncResponse sync;
   v1::Frame* f = sync.mutable_frame();
