@@ -58,8 +58,12 @@ void CompactFrameEncoder::end() {
   // frame; a removal log may name an index twice (two objects that had it).
   std::sort(removed_.begin(), removed_.end());
   removed_.erase(std::unique(removed_.begin(), removed_.end()), removed_.end());
-  std::sort(changed_.begin(), changed_.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
+  // Storage order is index order until deletions move objects: usually
+  // nothing to sort.
+  const auto by_index = [](const auto& a, const auto& b) { return a.first < b.first; };
+  if (!std::is_sorted(changed_.begin(), changed_.end(), by_index)) {
+    std::sort(changed_.begin(), changed_.end(), by_index);
+  }
 
   removed_list_.clear();
   wire::IndexListWriter removed_writer(removed_list_);
