@@ -24,6 +24,11 @@ namespace rotsync::client::internal {
 
 class CompactDecoder {
  public:
+  CompactDecoder() = default;
+  // Continues a previous stream's table (a COMPACT resume).
+  explicit CompactDecoder(std::vector<std::string> table) : ids_(std::move(table)) {}
+  const std::vector<std::string>& table() const noexcept { return ids_; }
+
   // Indexes are below this (a room holds at most a few million objects):
   // a bound on the memory a hostile peer's frame can make the table take.
   static constexpr std::uint32_t kMaxIndex = 1u << 24;

@@ -57,6 +57,28 @@ v1::SubscribeRequest subscribe_request(std::string room_id,
   return request;
 }
 
+// What the library refuses before any call: a COMPACT resume without the
+// index table that its first frame needs.
+absl::Status check(const SubscribeOptions& options) {
+  if (options.encoding == FrameEncoding::kCompact && options.resume_from_tick != 0 &&
+      !options.resume_compact_table) {
+    return absl::InvalidArgumentError(
+        "resume_compact_table: required to resume a COMPACT stream (the previous stream's "
+        "compact_table()), got none");
+  }
+  if (options.resume_compact_table &&
+      (options.encoding != FrameEncoding::kCompact || options.resume_from_tick == 0)) {
+    return absl::InvalidArgumentError(
+        "resume_compact_table: only for a COMPACT stream that resumes (resume_from_tick)");
+  }
+  return absl::OkStatus();
+}
+
+internal::CompactDecoder decoder_for(const SubscribeOptions& options) {
+  return options.resume_compact_table ? internal::CompactDecoder(options.resume_compact_table->ids)
+                                      : internal::CompactDecoder();
+}
+
 // A frame as the caller sees it: COMPACT frames decoded by the stream's
 // table. A frame that cannot be decoded ends the stream (`error`).
 std::optional<Frame> decode(const v1::Frame& message, internal::CompactDecoder& compact,
@@ -85,8 +107,14 @@ struct Subscription::Impl {
   bool ended = false;
   absl::Status status;
 
-  Impl(std::shared_ptr<const Connection> c, const v1::SubscribeRequest& request)
-      : connection(std::move(c)) {
+  Impl(std::shared_ptr<const Connection> c, const v1::SubscribeRequest& request,
+       absl::Status precheck, internal::CompactDecoder decoder)
+      : connection(std::move(c)), compact(std::move(decoder)) {
+    if (!precheck.ok()) {
+      ended = true;
+      status = std::move(precheck);
+      return;
+    }
     if (absl::Status s = connection->prepare_stream(context); !s.ok()) {
       // No call: the stream is over before it began.
       ended = true;
@@ -137,6 +165,7 @@ Subscription::~Subscription() = default;
 std::optional<Frame> Subscription::next() { return impl_->next(); }
 absl::Status Subscription::status() const { return impl_->status; }
 void Subscription::cancel() { impl_->context.TryCancel(); }
+CompactIndexTable Subscription::compact_table() const { return {impl_->compact.table()}; }
 
 // --- CallbackSubscription -------------------------------------------------
 
@@ -252,8 +281,15 @@ struct SyncStream::Impl {
   absl::Status status;  // reading side only
   internal::CompactDecoder compact;  // reading side only
 
-  Impl(std::shared_ptr<const Connection> c, v1::SubscribeRequest request)
-      : connection(std::move(c)) {
+  Impl(std::shared_ptr<const Connection> c, v1::SubscribeRequest request,
+       absl::Status precheck, internal::CompactDecoder decoder)
+      : connection(std::move(c)), compact(std::move(decoder)) {
+    if (!precheck.ok()) {
+      closed = true;
+      ended = true;
+      status = std::move(precheck);
+      return;
+    }
     if (absl::Status s = connection->prepare_stream(context); !s.ok()) {
       closed = true;
       ended = true;
@@ -336,13 +372,17 @@ void SyncStream::close() {
 
 absl::Status SyncStream::status() const { return impl_->status; }
 void SyncStream::cancel() { impl_->context.TryCancel(); }
+CompactIndexTable SyncStream::compact_table() const { return {impl_->compact.table()}; }
 
 // --- Client's stream factories ----------------------------------------------
 
 Subscription Client::subscribe(std::string room_id,
                                SubscribeOptions options) const {
+  absl::Status precheck = check(options);
+  internal::CompactDecoder decoder = decoder_for(options);
   return Subscription(std::make_unique<Subscription::Impl>(
-      connection_, subscribe_request(std::move(room_id), std::move(options))));
+      connection_, subscribe_request(std::move(room_id), std::move(options)),
+      std::move(precheck), std::move(decoder)));
 }
 
 std::unique_ptr<CallbackSubscription> Client::subscribe(
@@ -372,8 +412,11 @@ TargetPusher Client::push_targets(std::string room_id) const {
 }
 
 SyncStream Client::sync(std::string room_id, SubscribeOptions options) const {
+  absl::Status precheck = check(options);
+  internal::CompactDecoder decoder = decoder_for(options);
   return SyncStream(std::make_unique<SyncStream::Impl>(
-      connection_, subscribe_request(std::move(room_id), std::move(options))));
+      connection_, subscribe_request(std::move(room_id), std::move(options)),
+      std::move(precheck), std::move(decoder)));
 }
 
 }  // namespace rotsync::client

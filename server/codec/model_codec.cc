@@ -247,13 +247,6 @@ absl::StatusOr<SubscribeOptions> parse_subscribe(
                               "is required with resume_from_tick (the server_time of "
                               "that frame, as received)");
     }
-    if (out.encoding == SubscribeOptions::Encoding::kCompact) {
-      // A reconnecting COMPACT client would need the previous stream's index
-      // table kept across streams; not offered yet.
-      return invalid_argument(field.child("resume_from_tick"),
-                              "is for PROTO streams only (COMPACT streams start from a "
-                              "snapshot), got " + std::to_string(request.resume_from_tick()));
-    }
     out.resume_from_tick = request.resume_from_tick();
     const auto& t = request.resume_tick_time();
     // Timestamp's own range (years 1 to 9999), so that the nanoseconds fit.

@@ -787,14 +787,47 @@ TEST_F(ClientTest, CompactFramesIntervalsAndResume) {
   ASSERT_TRUE(snap.has_value()) << stranger.status();
   EXPECT_EQ(snap->kind, FrameKind::kSnapshot);
   EXPECT_EQ(snap->objects.size(), 20u);
-  // COMPACT resume is refused, naming the field.
-  SubscribeOptions bad = compact_options;
-  bad.resume_from_tick = f->tick;
-  bad.resume_tick_time = f->server_time;
-  Subscription refused = client_->subscribe(room_, bad);
+  // COMPACT: a resume needs the old stream's index table, checked before
+  // any call ...
+  SubscribeOptions tableless = compact_options;
+  tableless.resume_from_tick = f->tick;
+  tableless.resume_tick_time = f->server_time;
+  Subscription refused = client_->subscribe(room_, tableless);
   EXPECT_FALSE(refused.next().has_value());
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(refused.status().message().find("resume_from_tick"), std::string::npos);
+  EXPECT_NE(refused.status().message().find("resume_compact_table"), std::string::npos);
+  // ... and with it, the old COMPACT stream's state continues: take its
+  // last frame, delete one object and create one (which takes the freed
+  // index), then resume.
+  auto last = compact.next();
+  ASSERT_TRUE(last.has_value()) << compact.status();
+  c.apply(*last);
+  const CompactIndexTable table = compact.compact_table();
+  compact.cancel();
+  ASSERT_TRUE(client_->delete_object(room_, "o3").ok());
+  make_object("fresh", 0);
+  wait_ticks(4);
+  SubscribeOptions resume_compact = compact_options;
+  resume_compact.resume_from_tick = last->tick;
+  resume_compact.resume_tick_time = last->server_time;
+  resume_compact.resume_compact_table = table;
+  Subscription again = client_->subscribe(room_, resume_compact);
+  StreamWatchdog dog_a(again, seconds(10));
+  auto catch_up = again.next();
+  ASSERT_TRUE(catch_up.has_value()) << again.status();
+  EXPECT_EQ(catch_up->kind, FrameKind::kCoalesced);
+  c.apply(*catch_up);
+  EXPECT_EQ(c.find("o3"), nullptr);
+  EXPECT_NE(c.find("fresh"), nullptr);
+  EXPECT_EQ(c.size(), 20u);
+  // The same objects as a fresh snapshot.
+  Subscription fresh = client_->subscribe(room_);
+  auto snapshot = fresh.next();
+  ASSERT_TRUE(snapshot.has_value()) << fresh.status();
+  RoomState truth;
+  truth.apply(*snapshot);
+  ASSERT_EQ(truth.size(), c.size());
+  for (const auto& [id, state] : truth.objects()) ASSERT_NE(c.find(id), nullptr) << id;
 }
 
 TEST_F(ClientTest, SubscribeFiltersAndEuler) {

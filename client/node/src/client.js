@@ -10,7 +10,7 @@ const {
 } = require('./auth');
 const { quaternion4, vector3, objectTargets } = require('./target');
 const {
-  FrameStream, SyncStream, TargetPusher, subscribeRequest,
+  FrameStream, SyncStream, TargetPusher, subscribeRequest, resumeDecoder,
 } = require('./streams');
 
 const DEFAULT_TIMEOUT_MS = 30000;
@@ -300,17 +300,26 @@ class RotsyncClient {
    *   previous stream with the same options (stream.lastFrame, if every
    *   frame read was applied), for a COALESCED first frame (what changed
    *   since) instead of a SNAPSHOT when the server can; keep the RoomState.
-   *   PROTO only: the server refuses a COMPACT resume (INVALID_ARGUMENT)
+   *   A COMPACT resume also needs options.decoder
    * @param {{seconds: number|string, nanos: number}} [options.resumeTickTime]
+   * @param {CompactDecoder} [options.decoder] COMPACT only, and required by
+   *   a COMPACT resume (a TypeError before the call without it): the
+   *   previous stream's decoder (previous.decoder), whose index table the
+   *   COALESCED first frame applies to; the new stream's decoder starts as a
+   *   copy of it, so the previous stream cannot change it afterwards. A
+   *   SNAPSHOT first frame (the server could not resume) replaces the table
+   *   anyway
    * @param {number} [options.highWaterMark] frames buffered before the
    *   client stops reading (default 64)
    */
   subscribe(roomId, options = {}) {
     if (this._closed) throw new Error('RotsyncClient is closed');
     const request = subscribeRequest(roomId, options);
+    const decoder = resumeDecoder(request, options.decoder);
     const call = this._startCall((md, callOptions) => this._stub.subscribe(request, md, callOptions));
     return this._track(new FrameStream(call, {
       highWaterMark: options.highWaterMark,
+      decoder,
       onDone: (stream) => this._streams.delete(stream),
     }));
   }
@@ -321,8 +330,9 @@ class RotsyncClient {
    */
   sync(roomId, options = {}) {
     if (this._closed) throw new Error('RotsyncClient is closed');
-    // Checked before the call starts, as subscribe() does.
-    if (roomId !== undefined) subscribeRequest(roomId, options);
+    // Checked before the call starts, as subscribe() does (stream.subscribe
+    // below then gives the stream its copy of options.decoder).
+    if (roomId !== undefined) resumeDecoder(subscribeRequest(roomId, options), options.decoder);
     const call = this._startCall((md, callOptions) => this._stub.sync(md, callOptions));
     const stream = this._track(new SyncStream(call, {
       highWaterMark: options.highWaterMark,

@@ -185,7 +185,10 @@ function decodeOrientations(bytes, count, componentBits) {
  * is returned as it is, so one decoder serves any stream.
  *
  * The table must follow every frame of the stream, in order, from its
- * first (a SNAPSHOT, which replaces the table).
+ * first (a SNAPSHOT, which replaces the table), or, for a stream resumed
+ * with resumeFromTick, from a copy of the previous stream's decoder as it
+ * was after the frame resumed from (the first frame is then a COALESCED
+ * frame against that table, or a SNAPSHOT).
  */
 class CompactDecoder {
   constructor() {
@@ -197,6 +200,19 @@ class CompactDecoder {
   /** The table, index -> object id. Do not modify it. */
   get table() {
     return this._ids;
+  }
+
+  /**
+   * A new decoder with a copy of this one's table (and precision): what a
+   * resumed COMPACT stream starts from (subscribe(roomId, {decoder:
+   * previous.decoder, ...}) makes one), so that the two never share a table.
+   */
+  copy() {
+    const other = new CompactDecoder();
+    other._ids = new Map(this._ids);
+    other.componentBits = this.componentBits;
+    other.maxErrorDeg = this.maxErrorDeg;
+    return other;
   }
 
   /** Forgets the table (a new stream that does not resume). */

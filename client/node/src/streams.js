@@ -61,6 +61,32 @@ function subscribeRequest(roomId, {
   return request;
 }
 
+/**
+ * The CompactDecoder a stream of `request` (a subscribeRequest()) starts
+ * with: a copy of `decoder` (the previous stream's, for a COMPACT resume),
+ * or undefined for a new one. Throws a TypeError for a COMPACT resume
+ * without a decoder (its first frame, COALESCED, is only decodable with the
+ * previous stream's index table), for a decoder with another encoding than
+ * COMPACT, and for one that is not a CompactDecoder.
+ */
+function resumeDecoder(request, decoder) {
+  const compact = request.encoding === 'FRAME_ENCODING_COMPACT';
+  if (decoder === undefined || decoder === null) {
+    const tick = request.resumeFromTick;
+    if (compact && tick !== undefined && tick !== null && String(tick) !== '0') {
+      throw new TypeError('a COMPACT resume (resumeFromTick) needs the decoder option: the '
+        + "previous stream's decoder (its index table at that tick), e.g. "
+        + '{ decoder: previous.decoder }');
+    }
+    return undefined;
+  }
+  if (!(decoder instanceof CompactDecoder)) {
+    throw new TypeError("decoder must be a CompactDecoder (a stream's .decoder)");
+  }
+  if (!compact) throw new TypeError("the decoder option is for COMPACT streams (encoding: 'compact') only");
+  return decoder.copy();
+}
+
 function statusError(status) {
   const err = new RotsyncError(status.code, status.details, status.metadata);
   // A call that never went out because the token function failed.
@@ -78,12 +104,14 @@ function statusError(status) {
  *
  * `decoder` is the stream's CompactDecoder (its index table, and the
  * precision of its last COMPACT frame); `lastFrame` the last frame read,
- * whose tick and serverTime a new stream may resume from.
+ * whose tick and serverTime a new stream may resume from (a COMPACT one
+ * with {decoder: this.decoder}). The `decoder` option is the decoder to
+ * start with (a resumed COMPACT stream's: the copy resumeDecoder() made).
  */
 class FrameStream {
-  constructor(call, { highWaterMark = DEFAULT_HIGH_WATER_MARK, onDone } = {}) {
+  constructor(call, { highWaterMark = DEFAULT_HIGH_WATER_MARK, onDone, decoder } = {}) {
     this._call = call;
-    this.decoder = new CompactDecoder();
+    this.decoder = decoder || new CompactDecoder();
     this.lastFrame = undefined;
     this._highWaterMark = highWaterMark;
     this._frames = [];
@@ -355,15 +383,19 @@ class SyncStream extends FrameStream {
   /**
    * Sends the subscription: roomId and the options of
    * RotsyncClient.subscribe ({objectIds, eulerSequence, frameIntervalTicks,
-   * encoding, maxErrorDeg, resumeFromTick, resumeTickTime}).
+   * encoding, maxErrorDeg, resumeFromTick, resumeTickTime, decoder}); with
+   * decoder, the stream's decoder becomes a copy of it.
    */
   subscribe(roomId, options = {}) {
     let request;
+    let decoder;
     try {
       request = subscribeRequest(roomId, options);
+      decoder = resumeDecoder(request, options.decoder);
     } catch (err) {
       return Promise.reject(err);
     }
+    if (decoder) this.decoder = decoder;
     return this._writes.write({ subscribe: request });
   }
 
@@ -392,4 +424,5 @@ class SyncStream extends FrameStream {
 
 module.exports = {
   FrameStream, SyncStream, TargetPusher, DEFAULT_HIGH_WATER_MARK, subscribeRequest, frameEncoding,
+  resumeDecoder,
 };

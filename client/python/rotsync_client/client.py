@@ -19,6 +19,7 @@ import grpc
 
 from ._stubs import health_pb2, health_pb2_grpc, pb, pb_grpc
 from .auth import bearer_metadata, is_loopback_target, refuse_plaintext_token, token_source
+from .compact import CompactDecoder
 from .errors import from_rpc_error
 from .streams import Subscription, SyncStream, TargetPusher, object_targets
 from .targets import quaternion_message
@@ -64,6 +65,28 @@ def subscribe_request(room_id, object_ids=(), euler_sequence="", *, frame_interv
         request.resume_tick_time.seconds = seconds
         request.resume_tick_time.nanos = nanos
     return request
+
+
+def resume_decoder(request, decoder):
+    """The CompactDecoder a stream of `request` (a SubscribeRequest) starts
+    with: a copy of `decoder` (the previous stream's, for a COMPACT resume),
+    or None for a new one. Raises ValueError for a COMPACT resume without a
+    decoder (its first frame, COALESCED, is only decodable with the
+    previous stream's index table) and for a decoder with another encoding
+    than COMPACT; TypeError for a decoder that is not a CompactDecoder."""
+    compact = request.encoding == pb.FRAME_ENCODING_COMPACT
+    if decoder is None:
+        if compact and request.resume_from_tick:
+            raise ValueError("a COMPACT resume (resume_from_tick) needs decoder=: the previous "
+                             "stream's decoder (its index table at that tick), e.g. "
+                             "decoder=previous.decoder")
+        return None
+    if not isinstance(decoder, CompactDecoder):
+        raise TypeError(f"decoder must be a CompactDecoder (a stream's .decoder), not "
+                        f"{type(decoder).__name__}")
+    if not compact:
+        raise ValueError("decoder= is for COMPACT streams (encoding='compact') only")
+    return decoder.copy()
 
 
 def _pem(value, name):
@@ -257,7 +280,8 @@ class Client:
 
     # Streams.
     def subscribe(self, room_id, object_ids=(), euler_sequence="", *, frame_interval_ticks=0,
-                  encoding=None, max_error_deg=0.0, resume_from_tick=0, resume_tick_time=None):
+                  encoding=None, max_error_deg=0.0, resume_from_tick=0, resume_tick_time=None,
+                  decoder=None):
         """A Subscription: iterate it for Frames (a snapshot first).
 
         object_ids: only these objects (default: all, also later ones).
@@ -273,25 +297,33 @@ class Client:
         the last frame this client applied from a previous stream with the
         same options (Subscription.last_frame, if every frame read was
         applied), to get a COALESCED first frame (what changed since) instead
-        of a SNAPSHOT when the server can; keep the RoomState. PROTO only:
-        the server refuses a COMPACT resume (INVALID_ARGUMENT; COMPACT
-        streams start from a SNAPSHOT)."""
+        of a SNAPSHOT when the server can; keep the RoomState.
+        decoder (COMPACT only; required by a COMPACT resume, ValueError
+        before the call without it): the previous stream's CompactDecoder
+        (previous.decoder), whose index table the COALESCED first frame
+        applies to; the new stream's decoder starts as a copy of it, so the
+        previous stream cannot change it afterwards. A SNAPSHOT first frame
+        (the server could not resume) replaces the table anyway."""
         request = subscribe_request(
             room_id, object_ids, euler_sequence, frame_interval_ticks=frame_interval_ticks,
             encoding=encoding, max_error_deg=max_error_deg, resume_from_tick=resume_from_tick,
             resume_tick_time=resume_tick_time)
-        return Subscription(self._stub.Subscribe(request, metadata=self._metadata()))
+        start = resume_decoder(request, decoder)
+        return Subscription(self._stub.Subscribe(request, metadata=self._metadata()), start)
 
     def sync(self, room_id, object_ids=(), euler_sequence="", *, frame_interval_ticks=0,
-             encoding=None, max_error_deg=0.0, resume_from_tick=0, resume_tick_time=None):
-        """A SyncStream: frames as subscribe() (the same options), send() to
+             encoding=None, max_error_deg=0.0, resume_from_tick=0, resume_tick_time=None,
+             decoder=None):
+        """A SyncStream: frames as subscribe() (the same options, decoder
+        too), send() to
         push targets, and refresh_token() to keep it open past its token's
         exp."""
         request = subscribe_request(
             room_id, object_ids, euler_sequence, frame_interval_ticks=frame_interval_ticks,
             encoding=encoding, max_error_deg=max_error_deg, resume_from_tick=resume_from_tick,
             resume_tick_time=resume_tick_time)
-        return SyncStream(self._stub, request, self._metadata(), self._token)
+        start = resume_decoder(request, decoder)
+        return SyncStream(self._stub, request, self._metadata(), self._token, decoder=start)
 
     # Health.
     def health(self, service="", timeout=None):

@@ -157,7 +157,10 @@ class CompactDecoder:
     Subscription and SyncStream use one each, automatically.
 
     The table must follow every frame of the stream, in order, from its
-    first (a SNAPSHOT, which replaces the table). Not thread-safe.
+    first (a SNAPSHOT, which replaces the table), or, for a stream resumed
+    with resume_from_tick, from a copy of the previous stream's decoder as
+    it was after the frame resumed from (the first frame is then a
+    COALESCED frame against that table, or a SNAPSHOT). Not thread-safe.
     """
 
     def __init__(self):
@@ -169,6 +172,17 @@ class CompactDecoder:
     def table(self):
         """A read-only view: index -> object id."""
         return MappingProxyType(self._ids)
+
+    def copy(self):
+        """A new decoder with a copy of this one's table (and precision):
+        what a resumed COMPACT stream starts from (subscribe(...,
+        decoder=previous.decoder) makes one), so that the two never share
+        a table."""
+        other = CompactDecoder()
+        other._ids = dict(self._ids)
+        other.component_bits = self.component_bits
+        other.max_error_deg = self.max_error_deg
+        return other
 
     def reset(self):
         """Forgets the table (a new stream that does not resume)."""

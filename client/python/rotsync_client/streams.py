@@ -33,12 +33,13 @@ class _Frames:
     bounded (a gRPC response iterator only blocks). The thread queues the
     messages; they become Frames (COMPACT ones decoded) in next_frame()."""
 
-    def __init__(self, call):
+    def __init__(self, call, decoder=None):
         self._call = call
         self._queue = queue.Queue()
         self._cancelled = False
         self._failure = None  # a CompactFrameError that ended the stream
-        self.decoder = CompactDecoder()
+        # A resumed COMPACT stream's: the copy of the previous one's table.
+        self.decoder = CompactDecoder() if decoder is None else decoder
         self.last_frame = None  # the last Frame next_frame() returned
         self._thread = threading.Thread(target=self._read, daemon=True)
         self._thread.start()
@@ -105,7 +106,8 @@ class Subscription(_Frames):
 
     `decoder` is the stream's CompactDecoder (its index table, and the
     precision of its last COMPACT frame); `last_frame` the last Frame
-    returned, whose tick and server_time_ns a new stream may resume from."""
+    returned, whose tick and server_time_ns a new stream may resume from
+    (a COMPACT one with decoder=this.decoder)."""
 
 
 class _Requests:
@@ -185,10 +187,10 @@ class SyncStream(_Frames):
     expires (its exp plus the server's leeway), unless refresh_token()
     sends a fresh one, for the same principal, before then."""
 
-    def __init__(self, stub, subscribe_request, metadata=(), token=None):
+    def __init__(self, stub, subscribe_request, metadata=(), token=None, decoder=None):
         self._token = token
         self._requests = _Requests(pb.SyncRequest(subscribe=subscribe_request))
-        super().__init__(stub.Sync(iter(self._requests), metadata=metadata))
+        super().__init__(stub.Sync(iter(self._requests), metadata=metadata), decoder)
 
     def refresh_token(self, token=None):
         """Sends a fresh bearer token on the stream (SyncRequest.bearer_token):

@@ -9,12 +9,12 @@ const assert = require('node:assert/strict');
 const { EventEmitter } = require('node:events');
 const { describe, it } = require('node:test');
 const {
-  CompactDecoder, CompactFrameError, RoomState, FrameStream, FrameEncoding,
+  CompactDecoder, CompactFrameError, RoomState, FrameStream, SyncStream, FrameEncoding, RotsyncClient,
 } = require('../../../client/node');
 const {
   indexRuns, decodeIndexList, decodeOrientations, MAX_INDEX,
 } = require('../../../client/node/src/compact');
-const { subscribeRequest } = require('../../../client/node/src/streams');
+const { subscribeRequest, resumeDecoder } = require('../../../client/node/src/streams');
 const { loadServices } = require('../../../client/node/src/proto');
 const enc = require('./compact_encoder');
 
@@ -391,6 +391,86 @@ describe('FrameStream with COMPACT frames', () => {
     }
   });
 
+});
+
+describe('a COMPACT resume with the previous stream\'s decoder', () => {
+  const resume = { encoding: 'compact', resumeFromTick: 1, resumeTickTime: { seconds: 1700000000, nanos: 1 } };
+
+  it('applies the COALESCED first frame to a copy of the previous table', async () => {
+    const oldCall = new FakeCall();
+    const old = new FrameStream(oldCall);
+    oldCall.emit('data', { frame: compactFrame('SNAPSHOT', 1, { changed: { 0: yaw(1), 1: yaw(2) }, entries: { 0: 'a', 1: 'b' } }) });
+    const state = new RoomState();
+    state.apply((await old.next()).value);
+    const start = resumeDecoder(subscribeRequest('arena', resume), old.decoder);
+    assert.notEqual(start, old.decoder);
+    assert.deepEqual(table(start), { 0: 'a', 1: 'b' });
+    assert.equal(start.componentBits, 10);
+    // What the old decoder does afterwards does not reach the copy.
+    old.decoder.decode(compactFrame('DELTA', 2, { removed: [0, 1], changed: { 2: yaw(3) }, entries: { 2: 'z' } }));
+    assert.deepEqual(table(start), { 0: 'a', 1: 'b' });
+    // a removed (index 0), c given index 0 again, b turned by its old index.
+    const call = new FakeCall();
+    const stream = new FrameStream(call, { decoder: start });
+    assert.equal(stream.decoder, start);
+    call.emit('data', { frame: compactFrame('COALESCED', 5, { changed: { 0: yaw(4), 1: yaw(5) }, removed: [0], entries: { 0: 'c' } }) });
+    const f = (await stream.next()).value;
+    assert.equal(f.kind, 'FRAME_KIND_COALESCED');
+    assert.deepEqual(f.removedObjectIds, ['a']);
+    assert.deepEqual(f.objects.map((o) => o.objectId).sort(), ['b', 'c']);
+    state.apply(f);
+    assert.deepEqual(ids(state), ['b', 'c']);
+    assert.ok(enc.angleDeg(state.get('b').orientation, yaw(5)) < 0.3);
+    assert.deepEqual(table(stream.decoder), { 0: 'c', 1: 'b' });
+    old.cancel();
+    stream.cancel();
+  });
+
+  it('SyncStream.subscribe takes the decoder option (a copy)', async () => {
+    const given = new CompactDecoder();
+    given.decode(compactFrame('SNAPSHOT', 1, { changed: { 0: yaw(1) }, entries: { 0: 'a' } }));
+    const call = new FakeCall();
+    const written = [];
+    call.write = (message, done) => { written.push(message); done(); };
+    call.end = () => {};
+    const stream = new SyncStream(call);
+    await stream.subscribe('arena', { ...resume, decoder: given });
+    assert.notEqual(stream.decoder, given);
+    assert.deepEqual(table(stream.decoder), { 0: 'a' });
+    assert.equal(written[0].subscribe.decoder, undefined); // not part of the request
+    await assert.rejects(stream.subscribe('arena', resume), (err) => err instanceof TypeError && /decoder/.test(err.message));
+    stream.cancel();
+  });
+
+  it('checks the option before the call', () => {
+    const compactResume = subscribeRequest('r', resume);
+    assert.throws(() => resumeDecoder(compactResume, undefined), (err) => err instanceof TypeError && /decoder/.test(err.message));
+    assert.throws(() => resumeDecoder(subscribeRequest('r', { ...resume, resumeFromTick: '7' })), /decoder/);
+    assert.throws(() => resumeDecoder(compactResume, new Map()), (err) => err instanceof TypeError && /decoder/.test(err.message));
+    for (const proto of [subscribeRequest('r', { resumeFromTick: 3, resumeTickTime: { seconds: 1 } }),
+      subscribeRequest('r', { encoding: 'proto' })]) {
+      assert.equal(resumeDecoder(proto, undefined), undefined);
+      assert.throws(() => resumeDecoder(proto, new CompactDecoder()), (err) => err instanceof TypeError && /decoder/.test(err.message));
+    }
+    // COMPACT without a resume: no decoder needed; one given is copied
+    // (the SNAPSHOT that comes first replaces its table).
+    assert.equal(resumeDecoder(subscribeRequest('r', { encoding: 'compact', resumeFromTick: 0 })), undefined);
+    const d = new CompactDecoder();
+    assert.notEqual(resumeDecoder(subscribeRequest('r', { encoding: 'compact' }), d), d);
+  });
+
+  it('the client refuses a COMPACT resume without a decoder before any call', async () => {
+    // Nothing listens there: a call that went out would fail UNAVAILABLE.
+    const client = new RotsyncClient('127.0.0.1:1');
+    try {
+      for (const call of ['subscribe', 'sync']) {
+        assert.throws(() => client[call]('r', resume), (err) => err instanceof TypeError && /decoder/.test(err.message));
+        assert.throws(() => client[call]('r', { decoder: new CompactDecoder() }), /decoder/);
+      }
+    } finally {
+      await client.close();
+    }
+  });
 });
 
 describe('subscribe options', () => {

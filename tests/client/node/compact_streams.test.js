@@ -3,8 +3,9 @@
 // same turning room as PROTO (the reference: the server's orientations
 // exactly) and as COMPACT agree at every tick both have, within the frame's
 // maxErrorDeg; Sync takes the new options (frameIntervalTicks); a PROTO
-// stream resumed from its lastFrame continues its state (a COMPACT resume
-// is refused: the proto does not offer it yet).
+// stream resumed from its lastFrame continues its state, and so does a
+// COMPACT one given the previous stream's decoder (an index given again
+// between the two included); a COMPACT resume without it is refused locally.
 // Frames are keyed by tick; every loop is bounded by a count and a deadline.
 
 const assert = require('node:assert/strict');
@@ -168,12 +169,82 @@ describe('COMPACT streams', () => {
     }
   });
 
-  it('a COMPACT resume is refused by the server', async () => {
-    const roomId = await turningRoom(1, 4);
-    const stream = ctx.client.subscribe(roomId, {
+  it('resumes a COMPACT stream with the previous stream\'s decoder, against a PROTO reference', async () => {
+    const roomId = await turningRoom(40, 4);
+    const reference = new Recorder(ctx.client.subscribe(roomId)); // PROTO, alongside throughout
+    try {
+      const first = ctx.client.subscribe(roomId, { encoding: 'compact' });
+      const compact = new Recorder(first);
+      try {
+        await compact.read(8);
+      } finally {
+        first.cancel();
+      }
+      const last = first.lastFrame;
+      assert.equal(last, compact.last);
+      await reference.readUntilTick(last.tick, 100);
+      const table = new Map(first.decoder.table);
+      const indexOf = new Map([...table].map(([i, id]) => [id, i]));
+      assert.equal(table.size, 40);
+      // While no stream is open: one deletion, one creation, which is given
+      // the deleted object's index (the smallest free one).
+      await ctx.client.deleteObject(roomId, 'obj-005');
+      await ctx.client.createObject(roomId, { objectId: 'late', maxSpeedRadPerS: 0.3 });
+      await ctx.client.setTarget(roomId, 'late', Target.axisAngle([0, 1, 0], 2));
+      const resumed = ctx.client.subscribe(roomId, {
+        encoding: 'compact', resumeFromTick: last.tick, resumeTickTime: last.serverTime, decoder: first.decoder,
+      });
+      assert.notEqual(resumed.decoder, first.decoder);
+      compact.stream = resumed;
+      try {
+        await compact.read(4);
+      } finally {
+        resumed.cancel();
+      }
+      // Once more, through Sync, from the resumed stream's last frame.
+      const again = resumed.lastFrame;
+      const synced = ctx.client.sync(roomId, {
+        encoding: 'compact', resumeFromTick: again.tick, resumeTickTime: again.serverTime, decoder: resumed.decoder,
+      });
+      compact.stream = synced;
+      try {
+        await compact.read(3);
+      } finally {
+        synced.cancel();
+      }
+      await reference.readUntilTick(compact.last.tick, 300);
+
+      const head = compact.frames[8];
+      assert.equal(head.kind, FrameKind.COALESCED);
+      assert.ok(head.tick > last.tick);
+      assert.deepEqual(head.removedObjectIds, ['obj-005']);
+      assert.ok(head.objects.some((o) => o.objectId === 'late'));
+      assert.equal(resumed.decoder.table.get(indexOf.get('obj-005')), 'late');
+      assert.equal(compact.frames[12].kind, FrameKind.COALESCED, 'the Sync resume');
+      assert.deepEqual(compact.frames.slice(9).filter((f) => f.kind === FrameKind.SNAPSHOT), []);
+      // The old stream's decoder is as it was: the new one has a copy.
+      assert.deepEqual(new Map(first.decoder.table), table);
+      // The continued RoomState: exactly the PROTO stream's ids, orientations
+      // within maxErrorDeg, at every tick both have after the resume (the
+      // first frames' included).
+      const resumedTicks = new Set(compact.frames.slice(8).map((f) => f.tick));
+      const common = compare(reference, compact, 'resumed COMPACT').filter((t) => resumedTicks.has(t));
+      assert.ok(common.includes(head.tick), `tick ${head.tick} not compared`);
+      assert.ok(common.includes(compact.frames[12].tick), `tick ${compact.frames[12].tick} not compared`);
+      assert.ok(common.length >= 4, `${common.length} common ticks after the resume`);
+      assert.equal(compact.state.has('obj-005'), false);
+      assert.equal(compact.state.objects.size, 40);
+    } finally {
+      reference.stream.cancel();
+    }
+  });
+
+  it('refuses a COMPACT resume without a decoder before any call', () => {
+    const options = {
       encoding: 'compact', resumeFromTick: 1, resumeTickTime: { seconds: 1700000000, nanos: 0 },
-    });
-    await assert.rejects(nextFrame(stream), (err) => err.codeName === 'INVALID_ARGUMENT');
+    };
+    assert.throws(() => ctx.client.subscribe('any', options), (err) => err instanceof TypeError && /decoder/.test(err.message));
+    assert.throws(() => ctx.client.sync('any', options), (err) => err instanceof TypeError && /decoder/.test(err.message));
   });
 
   it('refuses an unknown encoding before any call', () => {

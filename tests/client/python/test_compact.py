@@ -20,7 +20,7 @@ import compact_encoder as enc  # noqa: E402
 import rotsync_client as rc  # noqa: E402
 from rotsync_client import CompactDecoder, CompactFrameError, RoomState  # noqa: E402
 from rotsync_client._stubs import pb  # noqa: E402
-from rotsync_client.client import subscribe_request  # noqa: E402
+from rotsync_client.client import resume_decoder, subscribe_request  # noqa: E402
 from rotsync_client.compact import (MAX_INDEX, decode_index_list,  # noqa: E402
                                     decode_orientations, index_runs)
 from rotsync_client.streams import Subscription  # noqa: E402
@@ -372,6 +372,67 @@ class StreamTest(unittest.TestCase):
         with self.assertRaisesRegex(CompactFrameError, "index 3"):
             sub.next_frame(timeout=10)
         self.assertEqual(sub.last_frame.tick, 1)
+
+
+class ResumeTest(unittest.TestCase):
+    """A COMPACT stream resumed with the previous stream's decoder."""
+
+    def test_a_resumed_stream_applies_its_coalesced_frame_to_a_copy(self):
+        old = Subscription(_FakeCall([
+            compact_frame(SNAPSHOT, 1, {0: yaw(1), 1: yaw(2)}, entries={0: "a", 1: "b"})]))
+        state = RoomState()
+        state.apply(old.next_frame(timeout=10))
+        request = subscribe_request("arena", encoding="compact", resume_from_tick=1,
+                                    resume_tick_time=1_700_000_000_000_000_001)
+        start = resume_decoder(request, old.decoder)
+        self.assertIsNot(start, old.decoder)
+        self.assertEqual(dict(start.table), {0: "a", 1: "b"})
+        self.assertEqual(start.component_bits, 10)
+        # What the old decoder does afterwards does not reach the copy.
+        old.decoder.decode(compact_frame(DELTA, 2, removed=[0, 1], changed={2: yaw(3)},
+                                         entries={2: "z"}))
+        self.assertEqual(dict(start.table), {0: "a", 1: "b"})
+        # a removed (index 0), c given index 0 again, b turned by its old index.
+        new = Subscription(_FakeCall([compact_frame(COALESCED, 5, {0: yaw(4), 1: yaw(5)},
+                                                    removed=[0], entries={0: "c"})]), start)
+        self.assertIs(new.decoder, start)
+        f = new.next_frame(timeout=10)
+        self.assertEqual((f.kind, f.removed, sorted(f.objects)), ("COALESCED", ["a"], ["b", "c"]))
+        state.apply(f)
+        self.assertEqual(sorted(state.objects), ["b", "c"])
+        self.assertLess(enc.angle_deg(state.objects["b"].orientation, yaw(5)), 0.3)
+        self.assertEqual(dict(new.decoder.table), {0: "c", 1: "b"})
+        old.cancel()
+        new.cancel()
+
+    def test_the_decoder_option_is_checked_before_the_call(self):
+        compact_resume = subscribe_request("r", encoding="compact", resume_from_tick=3,
+                                           resume_tick_time=1_700_000_000_000_000_000)
+        with self.assertRaisesRegex(ValueError, "decoder"):
+            resume_decoder(compact_resume, None)
+        with self.assertRaisesRegex(TypeError, "decoder"):
+            resume_decoder(compact_resume, {0: "a"})
+        for proto in (subscribe_request("r", resume_from_tick=3,
+                                        resume_tick_time=1_700_000_000_000_000_000),
+                      subscribe_request("r", encoding="proto")):
+            self.assertIsNone(resume_decoder(proto, None))
+            with self.assertRaisesRegex(ValueError, "decoder"):
+                resume_decoder(proto, CompactDecoder())
+        # COMPACT without a resume: no decoder needed; one given is copied
+        # (the SNAPSHOT that comes first replaces its table).
+        self.assertIsNone(resume_decoder(subscribe_request("r", encoding="compact"), None))
+        d = CompactDecoder()
+        self.assertIsNot(resume_decoder(subscribe_request("r", encoding="compact"), d), d)
+
+    def test_the_client_refuses_a_compact_resume_without_a_decoder(self):
+        # Refused locally: the channel is never used (nothing listens there).
+        with rc.Client("127.0.0.1:1") as c:
+            for call in (c.subscribe, c.sync):
+                with self.assertRaisesRegex(ValueError, "decoder"):
+                    call("r", encoding="compact", resume_from_tick=3,
+                         resume_tick_time=1_700_000_000_000_000_000)
+                with self.assertRaisesRegex(ValueError, "decoder"):
+                    call("r", decoder=CompactDecoder())
 
 
 class SubscribeRequestTest(unittest.TestCase):

@@ -4,8 +4,10 @@ exactly) and as COMPACT must describe the same objects at every tick both
 streams have a frame for, each orientation within the frame's
 max_error_deg; frame_interval_ticks=3 sends frames only at multiples of 3;
 objects deleted and created (indexes given again) keep the id sets equal;
-a resumed (PROTO) stream continues the state it held; the options the
-server refuses are refused.
+a resumed PROTO stream continues the state it held, and so does a resumed
+COMPACT stream given the previous stream's decoder (an index given again
+between the two included); the options the server refuses are refused,
+and a COMPACT resume without a decoder locally.
 
 Every loop is bounded by a count and every wait by a timeout; nothing
 sleeps to synchronise (frames are keyed by tick, not by arrival).
@@ -235,6 +237,54 @@ class CompactStreamsTest(unittest.TestCase):
         common = [t for t in self.compare(resumed, reference, "resumed") if t in after]
         self.assertGreaterEqual(len(common), 3)
 
+    def test_a_resumed_compact_stream_continues_its_state_and_table(self):
+        # The previous stream's decoder (its index table at the tick resumed
+        # from) decodes the COALESCED first frame: removals by index, the
+        # index given again to a new object, the others by their old index.
+        room, _ = self.turning_room(seed=8, count=50)
+        deadline = time.monotonic() + TEST_DEADLINE
+        with self.client.subscribe(room) as p:
+            reference = Recorder(p, deadline)  # PROTO, alongside throughout
+            with self.client.subscribe(room, encoding="compact") as c:
+                compact = Recorder(c, deadline).read(10)
+            last = c.last_frame
+            self.assertIs(last, compact.frames[-1])
+            reference.read_until_tick(last.tick, 100)
+            table = dict(c.decoder.table)
+            index_of = {object_id: i for i, object_id in table.items()}
+            self.assertEqual(len(table), 50)
+            # While no stream is open: one deletion, one creation, which is
+            # given the deleted object's index (the smallest free one).
+            self.client.delete_object(room, "obj-007")
+            self.client.create_object(room, "late", max_speed=0.3)
+            self.client.set_target(room, "late", Target.axis_angle((0, 1, 0), 2.0))
+            with self.client.subscribe(room, encoding="compact", resume_from_tick=last.tick,
+                                       resume_tick_time=last.server_time_ns,
+                                       decoder=c.decoder) as c2:
+                self.assertIsNot(c2.decoder, c.decoder)
+                compact.stream = c2
+                compact.read(5)
+            reference.read_until_tick(compact.frames[-1].tick, 300)
+        head = compact.frames[10]
+        self.assertEqual(head.kind, "COALESCED")
+        self.assertGreater(head.tick, last.tick)
+        self.assertCompactFrame(head)
+        self.assertEqual(head.removed, ["obj-007"])
+        self.assertIn("late", head.objects)
+        self.assertEqual(c2.decoder.table[index_of["obj-007"]], "late")
+        self.assertNotIn("SNAPSHOT", [f.kind for f in compact.frames[11:]])
+        # The old stream's decoder is as it was: the new one has a copy.
+        self.assertEqual(dict(c.decoder.table), table)
+        # The continued RoomState: exactly the PROTO stream's ids, and its
+        # orientations within max_error_deg, at every tick both have after
+        # the resume, the first frame's included.
+        after = {f.tick for f in compact.frames[10:]}
+        common = [t for t in self.compare(reference, compact, "resumed COMPACT") if t in after]
+        self.assertIn(head.tick, common)
+        self.assertGreaterEqual(len(common), 3)
+        self.assertNotIn("obj-007", compact.state)
+        self.assertEqual(len(compact.state), 50)
+
     def test_a_resume_from_another_time_gets_a_snapshot(self):
         room, _ = self.turning_room(seed=5, count=20)
         deadline = time.monotonic() + TEST_DEADLINE
@@ -254,14 +304,17 @@ class CompactStreamsTest(unittest.TestCase):
                        dict(encoding="proto", max_error_deg=0.5),
                        dict(encoding="compact", max_error_deg=0.001),
                        dict(encoding="compact", max_error_deg=float("inf")),
-                       dict(frame_interval_ticks=241),
-                       # A COMPACT resume is not offered (the proto says so).
-                       dict(encoding="compact", resume_from_tick=1,
-                            resume_tick_time=1_700_000_000_000_000_000)):
+                       dict(frame_interval_ticks=241)):
             with self.subTest(**{k: str(v) for k, v in kwargs.items()}):
                 with self.assertRaises(rc.InvalidArgumentError):
                     with self.client.subscribe(room, **kwargs) as s:
                         s.next_frame(timeout=FRAME_TIMEOUT)
+        # A COMPACT resume without the previous stream's decoder could not
+        # decode its first frame: refused before the call.
+        for call in (self.client.subscribe, self.client.sync):
+            with self.assertRaisesRegex(ValueError, "decoder"):
+                call(room, encoding="compact", resume_from_tick=1,
+                     resume_tick_time=1_700_000_000_000_000_000)
 
     def test_a_finer_precision_is_honoured(self):
         room, _ = self.turning_room(seed=7, count=30)

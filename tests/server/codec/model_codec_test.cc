@@ -352,15 +352,15 @@ TEST(ParseSubscribe, EncodingIntervalAndResume) {
                  "component), got -1");
   r.set_max_error_deg(0);
   r.set_euler_sequence("YXZ");
-  EXPECT_INVALID(parse_subscribe(r, 128, 10), 
+  EXPECT_INVALID(parse_subscribe(r, 128, 10),
                  "euler_sequence: COMPACT frames carry no Euler angles; ask for the PROTO "
                  "encoding, got 'YXZ'");
   r.clear_euler_sequence();
   r.set_resume_from_tick(10);
   r.mutable_resume_tick_time()->set_seconds(1);
-  EXPECT_INVALID(parse_subscribe(r, 128, 10), 
-                 "resume_from_tick: is for PROTO streams only (COMPACT streams start from a "
-                 "snapshot), got 10");
+  o = parse_subscribe(r, 128, 10);
+  ASSERT_TRUE(o.ok()) << o.status();
+  EXPECT_EQ(o->resume_from_tick, 10u);  // COMPACT streams resume too
 
   r.set_encoding(v1::FRAME_ENCODING_PROTO);
   o = parse_subscribe(r, 128, 10);
@@ -368,20 +368,20 @@ TEST(ParseSubscribe, EncodingIntervalAndResume) {
   EXPECT_EQ(o->resume_from_tick, 10u);
   EXPECT_EQ(o->resume_tick_unix_nanos, 1'000'000'000);
   r.mutable_resume_tick_time()->set_seconds(std::numeric_limits<std::int64_t>::max());
-  EXPECT_INVALID(parse_subscribe(r, 128, 10), 
+  EXPECT_INVALID(parse_subscribe(r, 128, 10),
                  "resume_tick_time: is not a valid Timestamp (seconds 9223372036854775807, "
                  "nanos 0)");
   r.clear_resume_tick_time();
-  EXPECT_INVALID(parse_subscribe(r, 128, 10), 
+  EXPECT_INVALID(parse_subscribe(r, 128, 10),
                  "resume_tick_time: is required with resume_from_tick (the server_time of "
                  "that frame, as received)");
   r.set_resume_from_tick(0);
   r.mutable_resume_tick_time()->set_seconds(1);
-  EXPECT_INVALID(parse_subscribe(r, 128, 10), 
+  EXPECT_INVALID(parse_subscribe(r, 128, 10),
                  "resume_tick_time: is only for resume_from_tick, which is 0");
   r.clear_resume_tick_time();
   r.set_max_error_deg(0.3);
-  EXPECT_INVALID(parse_subscribe(r, 128, 10), 
+  EXPECT_INVALID(parse_subscribe(r, 128, 10),
                  "max_error_deg: applies to the COMPACT encoding only (PROTO frames carry "
                  "floats), got 0.3");
   r.set_max_error_deg(0);

@@ -42,6 +42,14 @@ namespace rotsync::client {
 
 class Client;
 
+// A COMPACT stream's index table: ids[i] is the object index i stands for
+// (empty: none). A stream's table is what resumes a COMPACT stream on a new
+// one (SubscribeOptions::resume_compact_table): object indexes are the
+// room's, so the table stays right across streams.
+struct CompactIndexTable {
+  std::vector<std::string> ids;
+};
+
 struct SubscribeOptions {
   // Only these objects; empty for every object of the room, including those
   // created later.
@@ -63,10 +71,13 @@ struct SubscribeOptions {
   // Resume after a reconnect: the tick and server_time of the last frame
   // applied from a previous stream with the same options (RoomState keeps
   // both). The first frame is then COALESCED (what changed since; apply it
-  // to the state kept) when the server still can, else a SNAPSHOT. kProto
-  // only (the server refuses a COMPACT resume with INVALID_ARGUMENT).
+  // to the state kept) when the server still can, else a SNAPSHOT. A
+  // COMPACT resume also needs the old stream's index table as of that frame
+  // (compact_table()); without it the stream ends at once with
+  // INVALID_ARGUMENT, as it would be unable to decode the first frame.
   std::uint64_t resume_from_tick = 0;
   std::chrono::system_clock::time_point resume_tick_time{};
+  std::optional<CompactIndexTable> resume_compact_table = std::nullopt;
 };
 
 // A blocking reader of a room's frames: a snapshot first, then one frame per
@@ -87,6 +98,8 @@ class Subscription {
   absl::Status status() const;
   // Thread-safe: ends the stream; a blocked next() returns nullopt soon.
   void cancel();
+  // COMPACT streams: the index table as of the last frame next() returned.
+  CompactIndexTable compact_table() const;
 
  private:
   friend class Client;
@@ -188,6 +201,8 @@ class SyncStream {
   absl::Status status() const;
   // Thread-safe.
   void cancel();
+  // As Subscription::compact_table(); the reading side's.
+  CompactIndexTable compact_table() const;
 
  private:
   friend class Client;
