@@ -72,8 +72,10 @@ inline bool count_index_list(const std::uint8_t* p, const std::uint8_t* end, std
   while (p < end) {
     std::uint64_t gap = 0, extra = 0;
     if (!read_varint(p, end, gap) || !read_varint(p, end, extra)) return false;
+    constexpr std::uint64_t kLimit = std::uint64_t{1} << 32;
+    if (gap >= kLimit || extra >= kLimit) return false;
     total += extra + 1;
-    if (gap >= (std::uint64_t{1} << 32) || total > (std::uint64_t{1} << 32)) return false;
+    if (total > kLimit) return false;
   }
   n += static_cast<std::size_t>(total);
   return true;
