@@ -44,8 +44,10 @@ struct Stream {
       : name(std::move(n)), ids(filter), bits(b), encoder("arena", std::move(filter), b, {}) {}
 };
 
-// A busy room: turning objects, snaps, deletions, creations that reuse
-// indexes, one deletion and re-creation of the same id.
+// A busy room: objects snapped to new orientations, deletions, creations
+// that reuse indexes, one deletion and re-creation of the same id. Snaps,
+// not turns: a turn's float steps may differ in the last bit between
+// compilers (FMA or not, tests/math), and the bytes here must not.
 class BusyRoom {
  public:
   BusyRoom() : room("arena", 60, core::Nanos(0)) {
@@ -59,17 +61,21 @@ class BusyRoom {
     ASSERT_TRUE(room.create_object(spec).ok());
   }
   math::Quat random_unit() {
+    // One draw per statement: the order of a call's arguments is the
+    // compiler's choice.
     std::normal_distribution<double> n;
-    return glm::normalize(math::Quat(n(rng), n(rng), n(rng), n(rng)));
+    const double x = n(rng);
+    const double y = n(rng);
+    const double z = n(rng);
+    const double w = n(rng);
+    return glm::normalize(math::quat_xyzw(x, y, z, w));
   }
   // The commands of tick k.
   void script(int k) {
-    if (k % 7 == 1) {
-      for (int i = 0; i < 24; i += 3) {
-        const std::string id = "obj-" + std::to_string(i);
-        if (room.has_object(id)) {
-          ASSERT_TRUE(room.enqueue({id, core::AbsoluteTarget{random_unit()}}).ok());
-        }
+    for (int i = k % 3; i < 24; i += 3) {
+      const std::string id = "obj-" + std::to_string(i);
+      if (room.has_object(id)) {
+        ASSERT_TRUE(room.enqueue({id, core::Snap{random_unit()}}).ok());
       }
     }
     if (k == 5) {
