@@ -140,8 +140,12 @@ void Subscriber::credit(std::int32_t slot_index, const WireQuat& wq, std::int64_
   const std::int64_t window_start = shared_.measure_start_us.load(std::memory_order_relaxed);
   const std::int64_t window_end = shared_.measure_end_us.load(std::memory_order_relaxed);
   ObjectView& view = objects_[static_cast<std::size_t>(slot_index)];
-  const Quat q{wq.x, wq.y, wq.z, wq.w};
-  const Quat previous{view.q.x, view.q.y, view.q.z, view.q.w};
+  const auto wide = [](const WireQuat& w) {
+    return Quat{static_cast<double>(w.x), static_cast<double>(w.y), static_cast<double>(w.z),
+                static_cast<double>(w.w)};
+  };
+  const Quat q = wide(wq);
+  const Quat previous = wide(view.q);
   PushSlot& slot = *room_.slots[static_cast<std::size_t>(slot_index)];
   PushView push;
   if (view.known && read_slot(slot, push) && push.push_id != 0 &&

@@ -72,7 +72,8 @@ bool BitReader::get(int bits, std::uint32_t& value) {
 }
 
 void put_orientation(BitWriter& out, const glm::quat& q, int bits) {
-  const std::array<double, 4> c = {q.x, q.y, q.z, q.w};
+  const std::array<double, 4> c = {static_cast<double>(q.x), static_cast<double>(q.y),
+                                   static_cast<double>(q.z), static_cast<double>(q.w)};
   int largest = 0;
   for (int i = 1; i < 4; ++i) {
     if (std::abs(c[i]) > std::abs(c[largest])) largest = i;

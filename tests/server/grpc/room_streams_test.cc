@@ -453,8 +453,8 @@ std::map<std::string, math::Quat> state_of(const std::vector<v1::Frame>& frames)
     if (f.kind() == v1::FRAME_KIND_SNAPSHOT) state.clear();
     for (const std::string& id : f.removed_object_ids()) state.erase(id);
     for (const v1::ObjectState& o : f.objects()) {
-      state[o.object_id()] = math::quat_xyzw(o.orientation().x(), o.orientation().y(),
-                                             o.orientation().z(), o.orientation().w());
+      state[o.object_id()] = math::Quat(glm::quat(o.orientation().w(), o.orientation().x(),
+                                                  o.orientation().y(), o.orientation().z()));
     }
   }
   return state;
@@ -563,8 +563,8 @@ TEST_F(RoomStreamsTest, CompactAndProtoStreamsOfOneRoomAgreeWithinTheBound) {
     ASSERT_EQ(changed.size(), 3u);
     std::map<std::string, math::Quat> reference;
     for (const v1::ObjectState& state : proto.frames[i].objects()) {
-      reference[state.object_id()] = math::quat_xyzw(state.orientation().x(), state.orientation().y(),
-                                                 state.orientation().z(), state.orientation().w());
+      const v1::Quaternion& q = state.orientation();
+      reference[state.object_id()] = math::Quat(glm::quat(q.w(), q.x(), q.y(), q.z()));
     }
     wire::BitReader bits(f.compact().orientations());
     for (const std::uint32_t index : changed) {
