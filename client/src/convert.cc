@@ -174,6 +174,19 @@ math::Vec3 from_proto(const v1::Vector3& v) noexcept {
   return math::Vec3(v.x(), v.y(), v.z());
 }
 
+void to_proto(std::chrono::system_clock::time_point t, google::protobuf::Timestamp* out) {
+  const std::int64_t ns =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+  std::int64_t seconds = ns / 1'000'000'000;
+  std::int64_t nanos = ns % 1'000'000'000;
+  if (nanos < 0) {  // floor division
+    nanos += 1'000'000'000;
+    --seconds;
+  }
+  out->set_seconds(seconds);
+  out->set_nanos(static_cast<std::int32_t>(nanos));
+}
+
 std::chrono::system_clock::time_point from_proto(
     const google::protobuf::Timestamp& t) noexcept {
   const auto since_epoch = std::chrono::seconds(t.seconds()) +

@@ -32,6 +32,8 @@ math::Quat from_proto(const v1::Quaternion& q) noexcept;
 math::Vec3 from_proto(const v1::Vector3& v) noexcept;
 std::chrono::system_clock::time_point from_proto(
     const google::protobuf::Timestamp& t) noexcept;
+// The inverse: nanos in [0, 1e9), also before 1970.
+void to_proto(std::chrono::system_clock::time_point t, google::protobuf::Timestamp* out);
 Room from_proto(const v1::Room& room);
 Object from_proto(const v1::Object& object);
 Frame from_proto(const v1::Frame& frame);

@@ -41,18 +41,7 @@ v1::SubscribeRequest subscribe_request(std::string room_id,
   }
   if (options.resume_from_tick != 0) {
     request.set_resume_from_tick(options.resume_from_tick);
-    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                        options.resume_tick_time.time_since_epoch())
-                        .count();
-    // Floor division: nanos in [0, 1e9) before 1970 too.
-    std::int64_t seconds = ns / 1'000'000'000;
-    std::int64_t nanos = ns % 1'000'000'000;
-    if (nanos < 0) {
-      nanos += 1'000'000'000;
-      --seconds;
-    }
-    request.mutable_resume_tick_time()->set_seconds(seconds);
-    request.mutable_resume_tick_time()->set_nanos(static_cast<std::int32_t>(nanos));
+    internal::to_proto(options.resume_tick_time, request.mutable_resume_tick_time());
   }
   return request;
 }

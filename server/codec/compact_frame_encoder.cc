@@ -21,10 +21,7 @@ CompactFrameEncoder::CompactFrameEncoder(std::string room_id,
   assert(bits_ >= wire::kMinComponentBits && bits_ <= wire::kMaxComponentBits);
 }
 
-bool CompactFrameEncoder::wants(std::string_view id) const {
-  return object_ids_.empty() ||
-         std::binary_search(object_ids_.begin(), object_ids_.end(), id, std::less<>());
-}
+bool CompactFrameEncoder::wants(std::string_view id) const { return subscribed(object_ids_, id); }
 
 void CompactFrameEncoder::begin(core::Tick tick, core::Nanos server_time) {
   tick_ = tick;

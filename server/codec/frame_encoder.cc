@@ -169,10 +169,6 @@ void FrameEncoder::end() {
   std::memcpy(buf_.data() + start_ + prefix_size, head.data(), head.size());
 }
 
-bool FrameEncoder::wants(std::string_view id) const {
-  return object_ids_.empty() ||
-         std::binary_search(object_ids_.begin(), object_ids_.end(), id,
-                            std::less<>());
-}
+bool FrameEncoder::wants(std::string_view id) const { return subscribed(object_ids_, id); }
 
 }  // namespace rotsync::codec

@@ -12,7 +12,9 @@
 
 #include <cstddef>
 #include <memory>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include "rotsync/v1/rotsync.pb.h"
 #include "server/codec/model_codec.h"
@@ -32,6 +34,10 @@ class FrameWriter : public core::FrameSink {
   virtual std::size_t object_count() const noexcept = 0;
   virtual std::size_t removed_count() const noexcept = 0;
 };
+
+// Whether a subscription to `object_ids` (sorted, unique; empty: every
+// object) sees the object `id`.
+bool subscribed(const std::vector<std::string>& object_ids, std::string_view id);
 
 // The writer for `options` (its encoding, filter, Euler sequence,
 // precision).

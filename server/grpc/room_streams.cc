@@ -134,7 +134,6 @@ core::FrameSink& RoomStreams::sink() {
   for (const auto& kind : ticking_) {
     if (kind->interval == 1) fan_out_.kinds.push_back(kind);
   }
-  encoded_ = !ticking_.empty();
   if (fan_out_.kinds.empty()) return null_sink_;  // nobody listens every tick
   return fan_out_;
 }
@@ -337,7 +336,7 @@ void RoomStreams::publish() {
     }
   }
   prepared_.clear();
-  if (!encoded_) return;
+  if (ticking_.empty()) return;  // nobody listened this tick
 
   // Every stream of a kind whose frame has changes (or, without idle
   // heartbeats, of every kind); then the heartbeats due this tick. Copies

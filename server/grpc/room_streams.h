@@ -202,7 +202,6 @@ class RoomStreams final : public runtime::RoomPublisher {
     void removed(std::string_view, core::ObjectIndex) override {}
     void end() override {}
   } null_sink_;
-  bool encoded_ = false;            // this tick's frame was encoded
   core::Tick tick_ = 0;             // the last tick published
   core::Nanos charge_now_{0};       // limits_clock_ at after_tick(): the tick's charges
   std::vector<Prepared> prepared_;  // catch-ups and snapshots for publish()

@@ -750,20 +750,9 @@ TEST_F(RoomTest, TicksOnTheScheduleWithASimulatedClock) {
 namespace rotsync::core {
 namespace {
 
-class RoomIndexTest : public ::testing::Test {
+class RoomIndexTest : public RoomTest {
  protected:
-  Room room{"arena", kHz, Nanos(0), RoomLimits{.removal_log = 64}};
-  RecordingSink sink;
-  Tick next = 1;
-
-  const Frame& tick() {
-    room.run_tick(next, Nanos(static_cast<std::int64_t>(next) * 16'666'667), 0, sink);
-    ++next;
-    return sink.last();
-  }
-  void create(const std::string& id, double speed = 1.0) {
-    ASSERT_TRUE(room.create_object({id, identity(), speed, "", std::nullopt}).ok());
-  }
+  void create(const std::string& id) { RoomTest::create(id, 1.0); }
   ObjectIndex index(const std::string& id) { return *room.index_of(id); }
 };
 
