@@ -304,9 +304,12 @@ class CompactStreamsTest(unittest.TestCase):
                        dict(encoding="proto", max_error_deg=0.5),
                        dict(encoding="compact", max_error_deg=0.001),
                        dict(encoding="compact", max_error_deg=float("inf")),
-                       dict(frame_interval_ticks=241)):
+                       dict(frame_interval_ticks=241),
+                       # a tick the room has not run yet
+                       dict(resume_from_tick=10 ** 12, resume_tick_time=1)):
             with self.subTest(**{k: str(v) for k, v in kwargs.items()}):
-                with self.assertRaises(rc.InvalidArgumentError):
+                field = next(iter(kwargs)) if "encoding" not in kwargs else list(kwargs)[1]
+                with self.assertRaisesRegex(rc.InvalidArgumentError, field):
                     with self.client.subscribe(room, **kwargs) as s:
                         s.next_frame(timeout=FRAME_TIMEOUT)
         # A COMPACT resume without the previous stream's decoder could not
