@@ -602,7 +602,7 @@ class QueueShareTest(AuthServerTestCase):
 
 # --- fairness: a flooder in its own process ---
 
-def flood(address, token, room_id, object_ids, seconds):
+def flood(address, token, room_id, object_ids, seconds, burst):
     """Principal A, as hard as a few threads can: unary SetTarget (two
     threads), PushTargets streams of 100-target messages (restarted when
     ended), and Subscribe streams opened up to its limit and never read.
@@ -661,6 +661,17 @@ def flood(address, token, room_id, object_ids, seconds):
                     counts["streams_opened"] += 1
             except grpc.RpcError as e:
                 count("streams_refused", e.code())
+
+    # One batch larger than the burst is refused by construction, however
+    # fast or slow the server is (the floods below may be too slow to drain
+    # the bucket on an ASan build). It is the first call, so the call rate
+    # cannot be what refuses it.
+    over = pb.BatchSetTargetsRequest(room_id=room_id, targets=[
+        pb.ObjectTarget(object_id=object_ids[i % len(object_ids)],
+                        target=pb.Target(quaternion=q(*axis_angle_quat((0, 1, 0), 0.001 * i))))
+        for i in range(burst + 1)])
+    code, details = call(stub.BatchSetTargets, over, timeout=10)
+    counts["over_burst"] = [code if isinstance(code, str) else code.name, str(details)]
 
     threads = [threading.Thread(target=unary, args=(k,)) for k in range(2)]
     threads += [threading.Thread(target=push), threading.Thread(target=subscribe)]
@@ -760,7 +771,8 @@ class FairnessTest(AuthServerTestCase):
         flooder = subprocess.Popen(
             [sys.executable, os.path.abspath(__file__), "--flood", self.server.listen,
              self.token(a_sub, role="player", rooms=[rid]), rid, ",".join(a_ids),
-             str(self.FLOOD_SECONDS)], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+             str(self.FLOOD_SECONDS), self.FLAGS[self.FLAGS.index("--limit-target-burst") + 1]],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         try:
             # Let the flood start (its first refusals), then watch B.
             wait_for(lambda: self.limited("rpcs") > before["rpcs"] or
@@ -805,6 +817,8 @@ class FairnessTest(AuthServerTestCase):
 
         # A was limited, by every mechanism it ran into.
         self.assertGreater(counts["unary"].get("RESOURCE_EXHAUSTED", 0), 0, counts)
+        self.assertEqual(counts["over_burst"][0], "RESOURCE_EXHAUSTED", counts)
+        self.assertIn("--limit-target-burst", counts["over_burst"][1], counts)
         # Its push stream holds one of its 3 stream slots.
         self.assertIn(counts["streams_opened"], (2, 3), counts)
         self.assertGreater(counts["streams_refused"].get("RESOURCE_EXHAUSTED", 0), 0, counts)
@@ -843,7 +857,7 @@ def drain(reader):
 
 if __name__ == "__main__":
     if len(sys.argv) > 1 and sys.argv[1] == "--flood":
-        address, token, room_id, ids, seconds = sys.argv[2:7]
-        flood(address, token, room_id, ids.split(","), float(seconds))
+        address, token, room_id, ids, seconds, burst = sys.argv[2:8]
+        flood(address, token, room_id, ids.split(","), float(seconds), int(burst))
     else:
         unittest.main()
