@@ -3,12 +3,17 @@
 
     client/python/examples/interpolate.py [--server 127.0.0.1:50051]
         [--room ROOM] [--object ID] [--seconds 3] [--hz 144]
+        [--encoding proto|compact|segments]
 
 Subscribes to ROOM with frame_interval_ticks=3 (20 frames a second at
 60 Hz), feeds every frame to an InterpolatedRoom and prints, --hz times a
 second for --seconds, the object's orientation 100 ms (two frame
 intervals) in the past, slerped between the frames around that time, and
-the status (interpolated, held). Without --room, or when ROOM does not
+the status (interpolated, held). With --encoding segments the frames
+carry motions instead (every tick, but only when a motion changes: a
+steady turn is sent once), and the view evaluates the object's motion
+exactly at the render tick, 2 ticks (33 ms at 60 Hz) in the past.
+Without --room, or when ROOM does not
 exist, it makes the room with an object "spinner" turning about +Y at
 1 rad/s, and deletes it at the end. Needs a running rotsyncd
 (./scripts/run starts one on 127.0.0.1:50051) and the generated stubs
@@ -41,21 +46,27 @@ def main():
     parser.add_argument("--object", default="", help="object id (default: the first by id)")
     parser.add_argument("--seconds", type=float, default=3.0, help="how long to print")
     parser.add_argument("--hz", type=float, default=144.0, help="render rate")
+    parser.add_argument("--encoding", choices=("proto", "compact", "segments"),
+                        default="proto", help="frame encoding (default proto)")
     args = parser.parse_args()
     room = args.room or f"interp-{uuid.uuid4().hex[:8]}"
+    segments = args.encoding == "segments"
 
     with Client(args.server) as c:
         c.wait_ready(timeout=10)
         try:
-            c.get_room(room)
+            tick_hz = c.get_room(room).tick_hz
             spinner = None
         except NotFoundError:
-            c.create_room(room, tick_hz=60)
+            tick_hz = c.create_room(room, tick_hz=60).tick_hz
             c.create_object(room, "spinner", max_speed=SPEED)
             spinner = "spinner"
-        view = InterpolatedRoom()
+        # SEGMENTS: the tick rate maps render times to ticks from the first
+        # frame on; frames only when a motion changes (interval 1).
+        view = InterpolatedRoom(tick_hz=tick_hz if segments else None)
         frames_read = 0
-        with c.subscribe(room, frame_interval_ticks=3) as frames:
+        with c.subscribe(room, frame_interval_ticks=1 if segments else 3,
+                         encoding=args.encoding) as frames:
             period_ns = round(1e9 / args.hz)
             start = time.monotonic_ns()
             steered = None

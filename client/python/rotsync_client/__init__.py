@@ -15,6 +15,7 @@ from .errors import (AlreadyExistsError, InvalidArgumentError, NotFoundError,
 from .interpolation import (EXTRAPOLATED, HELD, INTERPOLATED, InterpolatedRoom,
                             InterpolatedSample, slerp)
 from .room_state import RoomState
+from .segments import Rest, SegmentsDecoder, SegmentsFrameError, Turn
 from .streams import Subscription, SyncStream, TargetPusher
 from .targets import Target
 from .types import EulerState, Frame, ObjectInfo, ObjectState, RoomInfo
@@ -26,5 +27,6 @@ __all__ = [
     "NotFoundError", "AlreadyExistsError", "ResourceExhaustedError", "UnavailableError",
     "UnauthenticatedError", "PermissionDeniedError", "PlaintextTokenError", "tls_files",
     "is_loopback_target", "CompactDecoder", "CompactFrameError", "InterpolatedRoom",
-    "InterpolatedSample", "slerp", "INTERPOLATED", "HELD", "EXTRAPOLATED",
+    "InterpolatedSample", "slerp", "INTERPOLATED", "HELD", "EXTRAPOLATED", "SegmentsDecoder",
+    "SegmentsFrameError", "Rest", "Turn",
 ]

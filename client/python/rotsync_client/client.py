@@ -21,16 +21,22 @@ from ._stubs import health_pb2, health_pb2_grpc, pb, pb_grpc
 from .auth import bearer_metadata, is_loopback_target, refuse_plaintext_token, token_source
 from .compact import CompactDecoder
 from .errors import from_rpc_error
+from .segments import SegmentsDecoder
 from .streams import Subscription, SyncStream, TargetPusher, object_targets
 from .targets import quaternion_message
 from .types import ObjectInfo, RoomInfo, quat_tuple
 
 
-_ENCODINGS = {"proto": pb.FRAME_ENCODING_PROTO, "compact": pb.FRAME_ENCODING_COMPACT}
+_ENCODINGS = {"proto": pb.FRAME_ENCODING_PROTO, "compact": pb.FRAME_ENCODING_COMPACT,
+              "segments": pb.FRAME_ENCODING_SEGMENTS}
+# The encodings whose streams need a decoder's state, and its class.
+_DECODERS = {pb.FRAME_ENCODING_COMPACT: CompactDecoder,
+             pb.FRAME_ENCODING_SEGMENTS: SegmentsDecoder}
 
 
 def _encoding(value):
-    """FrameEncoding from None, "proto", "compact" (any case) or the enum."""
+    """FrameEncoding from None, "proto", "compact", "segments" (any case)
+    or the enum."""
     if value is None:
         return pb.FRAME_ENCODING_UNSPECIFIED
     if isinstance(value, str):
@@ -40,8 +46,8 @@ def _encoding(value):
     elif isinstance(value, int) and not isinstance(value, bool) and \
             value in pb.FrameEncoding.values():
         return value
-    raise ValueError(f"encoding must be 'proto' or 'compact' (or a rotsync.v1.FrameEncoding), "
-                     f"not {value!r}")
+    raise ValueError(f"encoding must be 'proto', 'compact' or 'segments' (or a "
+                     f"rotsync.v1.FrameEncoding), not {value!r}")
 
 
 def subscribe_request(room_id, object_ids=(), euler_sequence="", *, frame_interval_ticks=0,
@@ -68,25 +74,43 @@ def subscribe_request(room_id, object_ids=(), euler_sequence="", *, frame_interv
 
 
 def resume_decoder(request, decoder):
-    """The CompactDecoder a stream of `request` (a SubscribeRequest) starts
-    with: a copy of `decoder` (the previous stream's, for a COMPACT resume),
-    or None for a new one. Raises ValueError for a COMPACT resume without a
-    decoder (its first frame, COALESCED, is only decodable with the
-    previous stream's index table) and for a decoder with another encoding
-    than COMPACT; TypeError for a decoder that is not a CompactDecoder."""
-    compact = request.encoding == pb.FRAME_ENCODING_COMPACT
+    """The decoder a stream of `request` (a SubscribeRequest) starts with:
+    a copy of `decoder` (the previous stream's, for a COMPACT or SEGMENTS
+    resume), or None for a new one (stream_decoder). Raises ValueError for
+    a COMPACT or SEGMENTS resume without a decoder (its first frame,
+    COALESCED, is only decodable with the previous stream's index table,
+    and for SEGMENTS its motions) and for a decoder with PROTO; TypeError
+    for a decoder that is not the encoding's (CompactDecoder for COMPACT,
+    SegmentsDecoder for SEGMENTS)."""
+    kind = _DECODERS.get(request.encoding)
+    name = pb.FrameEncoding.Name(request.encoding).removeprefix("FRAME_ENCODING_") \
+        if kind is not None else None
     if decoder is None:
-        if compact and request.resume_from_tick:
-            raise ValueError("a COMPACT resume (resume_from_tick) needs decoder=: the previous "
-                             "stream's decoder (its index table at that tick), e.g. "
-                             "decoder=previous.decoder")
+        if kind is not None and request.resume_from_tick:
+            raise ValueError(f"a {name} resume (resume_from_tick) needs decoder=: the previous "
+                             f"stream's decoder (its state at that tick), e.g. "
+                             f"decoder=previous.decoder")
         return None
-    if not isinstance(decoder, CompactDecoder):
-        raise TypeError(f"decoder must be a CompactDecoder (a stream's .decoder), not "
+    if not isinstance(decoder, (CompactDecoder, SegmentsDecoder)):
+        raise TypeError(f"decoder must be a CompactDecoder or a SegmentsDecoder (a stream's "
+                        f".decoder), not {type(decoder).__name__}")
+    if kind is None:
+        raise ValueError("decoder= is for COMPACT and SEGMENTS streams (encoding='compact' or "
+                         "'segments') only")
+    if not isinstance(decoder, kind):
+        raise TypeError(f"a {name} stream's decoder must be a {kind.__name__}, not "
                         f"{type(decoder).__name__}")
-    if not compact:
-        raise ValueError("decoder= is for COMPACT streams (encoding='compact') only")
     return decoder.copy()
+
+
+def stream_decoder(request, decoder):
+    """The decoder a stream of `request` uses: resume_decoder's copy, else a
+    new one for the encoding (a SegmentsDecoder for SEGMENTS), or None (the
+    stream's own CompactDecoder, which passes PROTO frames through)."""
+    start = resume_decoder(request, decoder)
+    if start is None and request.encoding == pb.FRAME_ENCODING_SEGMENTS:
+        start = SegmentsDecoder()
+    return start
 
 
 def _pem(value, name):
@@ -289,26 +313,31 @@ class Client:
         (PROTO only). frame_interval_ticks: a frame only at ticks that are
         multiples of it (0 or 1: every tick with a change), carrying all
         changes since the stream's previous frame. encoding: "proto"
-        (default) or "compact" (or a rotsync.v1.FrameEncoding); COMPACT
-        frames are decoded into the same Frames, with component_bits and
-        max_error_deg set. max_error_deg (COMPACT only; 0: 0.3): the
-        largest error, in degrees, the orientations may have.
+        (default), "compact" or "segments" (or a rotsync.v1.FrameEncoding);
+        COMPACT frames are decoded into the same Frames, with
+        component_bits and max_error_deg set; SEGMENTS frames into Frames
+        with `motions`, and the stream's decoder (a SegmentsDecoder)
+        evaluates every object at any tick. max_error_deg (COMPACT and
+        SEGMENTS only; 0: 0.3): the largest error, in degrees, the
+        orientations may have (SEGMENTS: at every tick; below about
+        0.0061, 32-bit floats).
         resume_from_tick, resume_tick_time: the tick and server_time_ns of
         the last frame this client applied from a previous stream with the
         same options (Subscription.last_frame, if every frame read was
         applied), to get a COALESCED first frame (what changed since) instead
         of a SNAPSHOT when the server can; keep the RoomState.
-        decoder (COMPACT only; required by a COMPACT resume, ValueError
-        before the call without it): the previous stream's CompactDecoder
-        (previous.decoder), whose index table the COALESCED first frame
+        decoder (COMPACT and SEGMENTS only; required by their resume,
+        ValueError before the call without it): the previous stream's
+        CompactDecoder or SegmentsDecoder (previous.decoder), whose index
+        table (and, for SEGMENTS, motions) the COALESCED first frame
         applies to; the new stream's decoder starts as a copy of it, so the
         previous stream cannot change it afterwards. A SNAPSHOT first frame
-        (the server could not resume) replaces the table anyway."""
+        (the server could not resume) replaces it anyway."""
         request = subscribe_request(
             room_id, object_ids, euler_sequence, frame_interval_ticks=frame_interval_ticks,
             encoding=encoding, max_error_deg=max_error_deg, resume_from_tick=resume_from_tick,
             resume_tick_time=resume_tick_time)
-        start = resume_decoder(request, decoder)
+        start = stream_decoder(request, decoder)
         return Subscription(self._stub.Subscribe(request, metadata=self._metadata()), start)
 
     def sync(self, room_id, object_ids=(), euler_sequence="", *, frame_interval_ticks=0,
@@ -322,7 +351,7 @@ class Client:
             room_id, object_ids, euler_sequence, frame_interval_ticks=frame_interval_ticks,
             encoding=encoding, max_error_deg=max_error_deg, resume_from_tick=resume_from_tick,
             resume_tick_time=resume_tick_time)
-        start = resume_decoder(request, decoder)
+        start = stream_decoder(request, decoder)
         return SyncStream(self._stub, request, self._metadata(), self._token, decoder=start)
 
     # Health.

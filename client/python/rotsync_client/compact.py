@@ -13,6 +13,11 @@ CompactFrameError (naming the field and what is wrong) instead of producing
 garbage, and the work is bounded by the payload's size, whatever it claims.
 A frame that fails changes nothing in the decoder's table.
 
+The index lists, the smallest-three orientations and the index table's
+updates (TableUpdate) are shared with the SEGMENTS decoder (segments.py),
+whose frames use them as COMPACT frames do; each helper takes the error
+class to raise.
+
 Thread-safety: a CompactDecoder belongs to one stream and is not
 thread-safe; feed it that stream's frames in order, from one thread.
 """
@@ -35,42 +40,43 @@ class CompactFrameError(ValueError):
     decoded further: its index table may no longer match the server's."""
 
 
-def _varint(data, pos, name):
-    """(value, next position) of the varint at data[pos:]."""
+def read_varint(data, pos, name, error=CompactFrameError):
+    """(value, next position) of the varint at data[pos:]; `error` (a
+    CompactFrameError class) naming field `name` for a truncated or
+    over-long one."""
     value = 0
     for i in range(_MAX_VARINT_BYTES):
         if pos + i >= len(data):
-            raise CompactFrameError(f"{name}: truncated varint at byte {pos} "
-                                    f"(the bytes end inside it)")
+            raise error(f"{name}: truncated varint at byte {pos} (the bytes end inside it)")
         b = data[pos + i]
         value |= (b & 0x7F) << (7 * i)
         if b < 0x80:
             return value, pos + i + 1
-    raise CompactFrameError(f"{name}: varint at byte {pos} is longer than "
-                            f"{_MAX_VARINT_BYTES} bytes")
+    raise error(f"{name}: varint at byte {pos} is longer than {_MAX_VARINT_BYTES} bytes")
 
 
-def index_runs(data, name="index list"):
+def index_runs(data, name="index list", error=CompactFrameError):
     """The runs of an index list (bytes of varint pairs (gap, extra)) as
     [(first index, count)], in increasing order, without expanding them.
 
-    Raises CompactFrameError for a truncated varint, a pair cut in half, or
-    an index past MAX_INDEX (which a decoder of 32-bit indexes would wrap
+    Raises `error` (CompactFrameError, or the SEGMENTS decoder's subclass)
+    naming field `name` for a truncated varint, a pair cut in half, or an
+    index past MAX_INDEX (which a decoder of 32-bit indexes would wrap
     into a list that is not strictly increasing)."""
     data = bytes(data)
     runs = []
     pos = 0
     end = 0  # the previous run's last index + 1 (0 before the first)
     while pos < len(data):
-        gap, pos = _varint(data, pos, name)
+        gap, pos = read_varint(data, pos, name, error)
         if pos >= len(data):
-            raise CompactFrameError(f"{name}: run {len(runs)} has a gap but no extra "
-                                    f"(the bytes end after {len(data)})")
-        extra, pos = _varint(data, pos, name)
+            raise error(f"{name}: run {len(runs)} has a gap but no extra "
+                        f"(the bytes end after {len(data)})")
+        extra, pos = read_varint(data, pos, name, error)
         first = end + gap
         last = first + extra
         if last > MAX_INDEX:
-            raise CompactFrameError(
+            raise error(
                 f"{name}: run {len(runs)} (gap {gap}, extra {extra}) reaches index {last}, "
                 f"past the largest index {MAX_INDEX}: the list is not strictly increasing "
                 f"in 32-bit indexes")
@@ -91,27 +97,39 @@ def orientation_bytes(count, component_bits):
     return (count * (2 + 3 * component_bits) + 7) // 8
 
 
-def _check_bits(component_bits):
+def _check_bits(component_bits, error=CompactFrameError):
     if not MIN_COMPONENT_BITS <= component_bits <= MAX_COMPONENT_BITS:
-        raise CompactFrameError(f"component_bits is {component_bits}, not within "
-                                f"{MIN_COMPONENT_BITS}..{MAX_COMPONENT_BITS}")
+        raise error(f"component_bits is {component_bits}, not within "
+                    f"{MIN_COMPONENT_BITS}..{MAX_COMPONENT_BITS}")
 
 
-def decode_orientations(data, count, component_bits):
+def check_length(data, need, count, what, name, error=CompactFrameError):
+    """Raises `error` naming field `name` unless `data` holds exactly `need`
+    bytes, the size of `count` items described by `what`."""
+    if len(data) < need:
+        raise error(f"{name}: {len(data)} bytes, too short for {count} {what} ({need} bytes)")
+    if len(data) > need:
+        raise error(f"{name}: {len(data)} bytes, {len(data) - need} more than {count} "
+                    f"{what} take ({need} bytes)")
+
+
+def check_max_error_deg(value, error=CompactFrameError):
+    """Raises `error` unless a frame's max_error_deg is finite and > 0."""
+    if not (math.isfinite(value) and value > 0):
+        raise error(f"max_error_deg is {value}, not a positive finite number of degrees")
+
+
+def decode_orientations(data, count, component_bits, name="orientations",
+                        error=CompactFrameError):
     """`count` smallest-three orientations from their packed bytes, each a
     unit quaternion (x, y, z, w). `data` must hold exactly
-    orientation_bytes(count, component_bits) bytes."""
-    _check_bits(component_bits)
+    orientation_bytes(count, component_bits) bytes; else, or for
+    component_bits outside 4..16, `error` naming field `name` (the count
+    is checked against the bytes before anything is decoded)."""
+    _check_bits(component_bits, error)
     data = bytes(data)
-    need = orientation_bytes(count, component_bits)
-    if len(data) < need:
-        raise CompactFrameError(f"orientations: {len(data)} bytes, too short for {count} "
-                                f"orientations of {component_bits}-bit components "
-                                f"({need} bytes)")
-    if len(data) > need:
-        raise CompactFrameError(f"orientations: {len(data)} bytes, {len(data) - need} more "
-                                f"than {count} orientations of {component_bits}-bit "
-                                f"components take ({need} bytes)")
+    check_length(data, orientation_bytes(count, component_bits), count,
+                 f"orientations of {component_bits}-bit components", name, error)
     mask = (1 << component_bits) - 1
     scale = 2.0 / mask
     out = []
@@ -145,6 +163,55 @@ def decode_orientations(data, count, component_bits):
         norm = math.sqrt(squares + q[largest] * q[largest])
         out.append((q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm))
     return out
+
+
+class TableUpdate:
+    """One frame's changes to a stream's index table (index -> object id),
+    checked but not yet made: removed indexes (those the table knows), then
+    index_entries, as CompactFrame says (a SNAPSHOT starts from an empty
+    table). Both decoders build one from a frame, look its indexes up with
+    id_of() while checking the rest of the frame, and only then commit(),
+    so that a frame that fails changes nothing. Never copies the table."""
+
+    def __init__(self, table, snapshot, removed_runs, index_entries,
+                 error=CompactFrameError):
+        self.base = {} if snapshot else table
+        base = self.base
+        self.gone = []  # indexes of base the frame removes, in order
+        for first, n in removed_runs:
+            if n <= len(base):
+                self.gone.extend(i for i in range(first, first + n) if i in base)
+            else:  # a long run: look the table up instead of the run
+                self.gone.extend(sorted(i for i in base if first <= i < first + n))
+        self.entries = {}
+        for e in index_entries:
+            if e.index in self.entries:
+                raise error(f"index_entries: index {e.index} is given twice")
+            if not e.object_id:
+                raise error(f"index_entries: index {e.index} has an empty object_id")
+            self.entries[e.index] = e.object_id
+        self._gone = set(self.gone)
+
+    def id_of(self, index):
+        """The object id of `index` after the frame, or None."""
+        object_id = self.entries.get(index)
+        if object_id is None and index not in self._gone:
+            object_id = self.base.get(index)
+        return object_id
+
+    def removed_ids(self):
+        """The ids of the removed indexes, in index order."""
+        return [self.base[i] for i in self.gone]
+
+    def commit(self, table):
+        """Makes the changes to `table` (the one given to the constructor);
+        returns the table after the frame (a new dict for a SNAPSHOT)."""
+        if self.base is not table:
+            table = {}
+        for i in self.gone:
+            del table[i]
+        table.update(self.entries)
+        return table
 
 
 class CompactDecoder:
@@ -204,9 +271,7 @@ class CompactDecoder:
                                     "removed_object_ids")
         c = frame_message.compact
         _check_bits(c.component_bits)
-        if not (math.isfinite(c.max_error_deg) and c.max_error_deg > 0):
-            raise CompactFrameError(f"max_error_deg is {c.max_error_deg}, not a positive "
-                                    f"finite number of degrees")
+        check_max_error_deg(c.max_error_deg)
         removed_runs = index_runs(c.removed, "removed")
         changed_runs = index_runs(c.changed, "changed")
         # The count of `changed` is checked against the bytes of orientations
@@ -215,31 +280,14 @@ class CompactDecoder:
         orientations = decode_orientations(c.orientations, count, c.component_bits)
 
         # Everything is checked before the table changes (so a frame that
-        # fails leaves it as it was), without copying it: the table after
-        # the frame is `base` less `gone`, plus `entries`.
-        base = {} if frame_message.kind == _SNAPSHOT else self._ids
-        gone = []  # indexes of base the frame removes, in order
-        for first, n in removed_runs:
-            if n <= len(base):
-                gone.extend(i for i in range(first, first + n) if i in base)
-            else:  # a long run: look the table up instead of the run
-                gone.extend(sorted(i for i in base if first <= i < first + n))
-        entries = {}
-        for e in c.index_entries:
-            if e.index in entries:
-                raise CompactFrameError(f"index_entries: index {e.index} is given twice")
-            if not e.object_id:
-                raise CompactFrameError(f"index_entries: index {e.index} has an empty "
-                                        f"object_id")
-            entries[e.index] = e.object_id
-        gone_set = set(gone)
+        # fails leaves it as it was), without copying it.
+        update = TableUpdate(self._ids, frame_message.kind == _SNAPSHOT, removed_runs,
+                             c.index_entries)
         objects = {}
         k = 0
         for first, n in changed_runs:
             for i in range(first, first + n):
-                object_id = entries.get(i)
-                if object_id is None and i not in gone_set:
-                    object_id = base.get(i)
+                object_id = update.id_of(i)
                 if object_id is None:
                     raise CompactFrameError(f"changed: index {i} has no index table entry")
                 if object_id in objects:
@@ -247,12 +295,8 @@ class CompactDecoder:
                                             f"listed under two indexes")
                 objects[object_id] = ObjectState(orientations[k])
                 k += 1
-        removed = [base[i] for i in gone]
-        if base is not self._ids:
-            self._ids = {}
-        for i in gone:
-            del self._ids[i]
-        self._ids.update(entries)
+        removed = update.removed_ids()
+        self._ids = update.commit(self._ids)
         self.component_bits = c.component_bits
         self.max_error_deg = c.max_error_deg
         return objects, removed, c.component_bits, c.max_error_deg

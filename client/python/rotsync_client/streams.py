@@ -7,9 +7,10 @@ blocks for the next frame; pass `timeout` to next_frame() to bound a wait.
 Thread-safety: send() may be called from any thread; iterate a stream from
 one thread at a time.
 
-COMPACT frames are decoded as they are read (next_frame(), iteration), by
-the stream's CompactDecoder (`decoder`), so its index table is always that
-of the last frame returned, and a malformed frame fails the read it would
+COMPACT and SEGMENTS frames are decoded as they are read (next_frame(),
+iteration), by the stream's decoder (`decoder`: a CompactDecoder, or a
+SegmentsDecoder for encoding="segments"), so its state is always that of
+the last frame returned, and a malformed frame fails the read it would
 have been returned by.
 """
 import queue
@@ -38,7 +39,9 @@ class _Frames:
         self._queue = queue.Queue()
         self._cancelled = False
         self._failure = None  # a CompactFrameError that ended the stream
-        # A resumed COMPACT stream's: the copy of the previous one's table.
+        # A SEGMENTS stream's SegmentsDecoder, or a resumed stream's copy of
+        # the previous one's decoder; else a CompactDecoder (which passes
+        # PROTO frames through).
         self.decoder = CompactDecoder() if decoder is None else decoder
         self.last_frame = None  # the last Frame next_frame() returned
         self._thread = threading.Thread(target=self._read, daemon=True)
@@ -59,8 +62,9 @@ class _Frames:
         """The next frame; None when the stream ended with OK (or was
         cancelled). Raises RotsyncError for the status that ended it, and
         TimeoutError when no frame came within `timeout` seconds. A COMPACT
-        frame that cannot be decoded raises CompactFrameError and cancels
-        the call; later calls raise it again."""
+        or SEGMENTS frame that cannot be decoded raises CompactFrameError
+        (SegmentsFrameError for SEGMENTS) and cancels the call; later calls
+        raise it again."""
         if self._failure is not None:
             raise self._failure
         try:
@@ -105,9 +109,11 @@ class Subscription(_Frames):
     """A room's frames (Subscribe): a snapshot, then the changes.
 
     `decoder` is the stream's CompactDecoder (its index table, and the
-    precision of its last COMPACT frame); `last_frame` the last Frame
-    returned, whose tick and server_time_ns a new stream may resume from
-    (a COMPACT one with decoder=this.decoder)."""
+    precision of its last COMPACT frame) or, with encoding="segments", its
+    SegmentsDecoder (also every object's motion: decoder.orientations_at
+    (tick)); `last_frame` the last Frame returned, whose tick and
+    server_time_ns a new stream may resume from (a COMPACT or SEGMENTS one
+    with decoder=this.decoder)."""
 
 
 class _Requests:

@@ -5,7 +5,7 @@ degrees (what the server sends); ticks are ints; times are nanoseconds since
 the Unix epoch (int).
 """
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 Quat = Tuple[float, float, float, float]
 Vec3 = Tuple[float, float, float]
@@ -79,7 +79,17 @@ class Frame:
     and removed ids; component_bits (4 to 16) and max_error_deg (degrees:
     the guaranteed bound between each orientation here and the server's)
     then say the precision the server chose. Both are None for a PROTO
-    frame, whose orientations are the server's exactly (single precision)."""
+    frame, whose orientations are the server's exactly (single precision).
+
+    A SEGMENTS frame (encoding="segments") carries motions instead of
+    orientations: `motions` is {object id: segments.Rest or segments.Turn}
+    for the objects whose motion the frame gives (created, changed, or
+    repeated as a keyframe), `objects` their orientations at this frame's
+    tick, `removed` as for the others; component_bits is 4 to 16 or 32
+    (floats) and max_error_deg the bound at every tick. An object turning
+    since an earlier frame is in neither: evaluate the stream's decoder
+    (SegmentsDecoder.orientations_at) or use an InterpolatedRoom.
+    `motions` is None for PROTO and COMPACT frames."""
     room_id: str
     tick: int
     server_time_ns: int
@@ -88,13 +98,18 @@ class Frame:
     removed: List[str] = field(default_factory=list)
     component_bits: Optional[int] = None
     max_error_deg: Optional[float] = None
+    motions: Optional[Dict[str, Any]] = None
 
     @classmethod
     def from_message(cls, m, kind_names=None, decoder=None):
         """From a rotsync.v1.Frame. A frame carrying `compact` needs the
-        stream's decoder (compact.CompactDecoder), which it updates.
-        kind_names: {enum number: name without FRAME_KIND_}; default, from
-        the message's own descriptor."""
+        stream's decoder (compact.CompactDecoder), one carrying `segments`
+        a segments.SegmentsDecoder, which it updates (the other kind
+        raises that encoding's frame error: the stream is not what its
+        decoder is for). kind_names: {enum number: name without
+        FRAME_KIND_}; default, from the message's own descriptor."""
+        from .compact import CompactDecoder, CompactFrameError
+        from .segments import SegmentsDecoder, SegmentsFrameError
         if kind_names is None:
             values = m.DESCRIPTOR.fields_by_name["kind"].enum_type.values_by_number
             kind_names = {n: v.name.removeprefix("FRAME_KIND_") for n, v in values.items()}
@@ -103,8 +118,20 @@ class Frame:
         if m.HasField("compact"):
             if decoder is None:
                 raise ValueError("a COMPACT frame needs the stream's CompactDecoder")
+            if not isinstance(decoder, CompactDecoder):
+                raise CompactFrameError(f"a COMPACT frame on a stream decoded by a "
+                                        f"{type(decoder).__name__}")
             objects, removed, bits, max_error = decoder.apply(m)
             return cls(m.room_id, m.tick, time_ns, kind, objects, removed, bits, max_error)
+        if m.HasField("segments"):
+            if decoder is None:
+                raise ValueError("a SEGMENTS frame needs the stream's SegmentsDecoder")
+            if not isinstance(decoder, SegmentsDecoder):
+                raise SegmentsFrameError(f"a SEGMENTS frame on a stream decoded by a "
+                                         f"{type(decoder).__name__}")
+            objects, removed, bits, max_error, motions = decoder.apply(m)
+            return cls(m.room_id, m.tick, time_ns, kind, objects, removed, bits, max_error,
+                       motions)
         if decoder is not None and kind == "SNAPSHOT":
             decoder.reset()  # a PROTO snapshot: no index table
         objects = {}

@@ -73,11 +73,40 @@ set_tests_properties(client_python_interpolation PROPERTIES
   ENVIRONMENT "ROTSYNC_PYTHON_STUBS=${ROTSYNC_PYTHON_STUBS}")
 
 # The same against a real rotsyncd: a turn about +Y with
-# frame_interval_ticks=3, sampled between frames; examples/interpolate.py.
+# frame_interval_ticks=3, sampled between frames; examples/interpolate.py
+# (PROTO, and with --encoding segments).
 add_test(NAME client_python_interpolation_service
   COMMAND ${ROTSYNC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_interpolation_service.py -v
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(client_python_interpolation_service PROPERTIES
   LABELS "service"
   TIMEOUT 120
+  ENVIRONMENT "ROTSYNCD=$<TARGET_FILE:rotsyncd>;ROTSYNC_TEST_STUBS=${ROTSYNC_PYTHON_STUBS};ROTSYNC_PYTHON_STUBS=${ROTSYNC_PYTHON_STUBS}")
+
+# SEGMENTS frames, no server (label "unit"): the decoder against frames a
+# test-side encoder (segments_encoder.py) builds from the proto's spec (every
+# precision, 4..16 bits and floats, within its bound at every tick; 180-degree
+# turns and the negate bit; arrival exactly at the target; every malformed
+# payload; the options; InterpolatedRoom evaluating motions), and the golden
+# frames of the server's C++ encoder (tests/data/wire/segments_frames.json;
+# fails, not skips, while that file is missing).
+foreach(_name segments segments_golden)
+  add_test(NAME client_python_${_name}
+    COMMAND ${ROTSYNC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_${_name}.py -v
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(client_python_${_name} PROPERTIES
+    LABELS "unit"
+    TIMEOUT 60
+    ENVIRONMENT "ROTSYNC_PYTHON_STUBS=${ROTSYNC_PYTHON_STUBS}")
+endforeach()
+
+# SEGMENTS subscriptions against a real rotsyncd: 200 objects retargeted at
+# random, PROTO against SEGMENTS (0.3 degrees, and floats) at every PROTO
+# tick; resume with the previous stream's decoder; Sync; refused options.
+add_test(NAME client_python_segments_streams
+  COMMAND ${ROTSYNC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_segments_streams.py -v
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(client_python_segments_streams PROPERTIES
+  LABELS "service"
+  TIMEOUT 180
   ENVIRONMENT "ROTSYNCD=$<TARGET_FILE:rotsyncd>;ROTSYNC_TEST_STUBS=${ROTSYNC_PYTHON_STUBS};ROTSYNC_PYTHON_STUBS=${ROTSYNC_PYTHON_STUBS}")

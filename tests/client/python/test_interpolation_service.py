@@ -4,7 +4,9 @@ second at 60 Hz); between each two consecutive frames, the interpolated
 yaw at several render times lies between the frames' yaws and on the
 line between them (to the server's single precision, 1e-4 rad), and the
 frames themselves follow the speed. Then examples/interpolate.py, run for
-a second, prints its 144 Hz lines from about 20 frames.
+a second, prints its 144 Hz lines from about 20 frames; and with
+--encoding segments from a few frames (the turn evaluated at each
+render's tick, 2 ticks behind).
 
 Environment (CMake sets it): ROTSYNCD, ROTSYNC_TEST_STUBS and
 ROTSYNC_PYTHON_STUBS (the generated stubs).
@@ -104,11 +106,13 @@ class InterpolationServiceTest(unittest.TestCase):
         self.assertAlmostEqual(view.frame_interval_ns, INTERVAL_TICKS / TICK_HZ * 1e9, delta=1e3)
         self.assertEqual(view.delay_ns, 2 * view.frame_interval_ns)
 
-    def test_the_example_runs(self):
+    def run_example(self, *args):
+        """examples/interpolate.py for a second: (its lines, the render
+        lines, the summary's match)."""
         out = subprocess.run(
             ["/usr/bin/python3", os.path.join(ROOT, "client", "python", "examples",
                                               "interpolate.py"),
-             "--server", self.server.listen, "--seconds", "1"],
+             "--server", self.server.listen, "--seconds", "1", *args],
             capture_output=True, text=True, timeout=60, env=dict(os.environ))
         self.assertEqual(out.returncode, 0, out.stderr)
         lines = out.stdout.splitlines()
@@ -118,11 +122,23 @@ class InterpolationServiceTest(unittest.TestCase):
         # 144 lines in a second; a loaded machine may print fewer, never as
         # few as the frames.
         self.assertGreaterEqual(len(interpolated), 40, out.stdout)
-        summary = re.search(r"^(\d+) renders from (\d+) frames; delay 100\.0 ms", lines[-1])
+        summary = re.search(r"^(\d+) renders from (\d+) frames; delay (\d+\.\d) ms", lines[-1])
         self.assertIsNotNone(summary, out.stdout)
         self.assertLess(int(summary.group(2)), len(renders) / 3, out.stdout)
         self.assertEqual(list(self.client.list_rooms()), [])  # the example deleted its room
+        return lines, renders, summary
 
+    def test_the_example_runs(self):
+        _, _, summary = self.run_example()
+        self.assertEqual(summary.group(3), "100.0")  # two frame intervals of 50 ms
+
+    def test_the_example_runs_with_segments(self):
+        lines, renders, summary = self.run_example("--encoding", "segments")
+        self.assertEqual(summary.group(3), "33.3")  # two ticks at 60 Hz
+        # The spinner turns at 1 rad/s: its yaw moves between the few frames.
+        yaws = [float(re.search(r"yaw +([-+]\d+\.\d+)", line).group(1))
+                for line in renders if "interpolated" in line]
+        self.assertGreater(len(set(yaws)), 40, "\n".join(lines))
 
 if __name__ == "__main__":
     unittest.main()
