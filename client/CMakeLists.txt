@@ -6,6 +6,9 @@ find_package(gRPC CONFIG REQUIRED)
 add_library(rotsync_client
   src/client.cc
   src/compact_decoder.cc
+  src/index_table_edit.cc
+  src/motion.cc
+  src/segments_decoder.cc
   src/interpolated_room.cc
   src/convert.cc
   src/credentials.cc

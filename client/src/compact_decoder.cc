@@ -2,14 +2,13 @@
 
 #include <utility>
 
+#include "index_table_edit.h"
 #include "rotsync/wire/compact.h"
 
 namespace rotsync::client::internal {
 namespace {
 
-absl::Status malformed(const std::string& what) {
-  return absl::DataLossError("malformed COMPACT frame: " + what);
-}
+absl::Status malformed(const std::string& what) { return malformed_frame("COMPACT", what); }
 
 }  // namespace
 
@@ -31,69 +30,35 @@ absl::Status CompactDecoder::apply(const v1::Frame& frame, Frame& out) {
   for (const std::uint32_t i : removed_) {
     if (i >= kMaxIndex) return malformed("removed index " + std::to_string(i) + " too large");
   }
-  for (const v1::CompactIndexEntry& e : c.index_entries()) {
-    if (e.index() >= kMaxIndex) {
-      return malformed("index_entries: index " + std::to_string(e.index()) + " too large");
-    }
-    if (e.object_id().empty()) {
-      return malformed("index_entries: index " + std::to_string(e.index()) + " has no id");
-    }
-  }
+  if (absl::Status s = check_index_entries("COMPACT", c.index_entries()); !s.ok()) return s;
 
-  // Checked against the table as it will be, before anything changes.
-  std::vector<std::string> next;
-  const bool snapshot = frame.kind() == v1::FRAME_KIND_SNAPSHOT;
-  std::vector<std::string>& table = ids_;
-  std::vector<std::pair<std::uint32_t, std::string>> restore;  // undo on failure
-  if (snapshot) {
-    next.swap(table);
-    table.clear();
-  }
-  const auto rollback = [&] {
-    if (snapshot) {
-      table.swap(next);
-    } else {
-      for (auto it = restore.rbegin(); it != restore.rend(); ++it) {
-        table[it->first] = std::move(it->second);
-      }
-    }
-  };
-  const auto set = [&](std::uint32_t index, std::string id) {
-    if (index >= table.size()) table.resize(index + 1);
-    if (!snapshot) restore.emplace_back(index, table[index]);
-    table[index] = std::move(id);
-  };
-
+  // Undone unless the whole frame decodes.
+  IndexTableEdit table(ids_, frame.kind() == v1::FRAME_KIND_SNAPSHOT);
   out.objects.clear();
   out.removed_object_ids.clear();
-  for (const std::uint32_t i : removed_) {
-    // Removed before this frame's entries: an index both removed and
-    // entered was given to a new object.
-    if (i < table.size() && !table[i].empty()) {
-      out.removed_object_ids.push_back(table[i]);
-      set(i, std::string());
-    }
-  }
-  for (const v1::CompactIndexEntry& e : c.index_entries()) set(e.index(), e.object_id());
+  // Removed before this frame's entries: an index both removed and entered
+  // was given to a new object.
+  for (const std::uint32_t i : removed_) table.remove(i, out.removed_object_ids);
+  for (const v1::CompactIndexEntry& e : c.index_entries()) table.enter(e.index(), e.object_id());
 
   wire::BitReader reader(c.orientations());
   out.objects.reserve(changed_.size());
   for (const std::uint32_t i : changed_) {
-    if (i >= table.size() || table[i].empty()) {
-      rollback();
+    const std::string* id = table.find(i);
+    if (id == nullptr) {
       return malformed("changed index " + std::to_string(i) + " is not in the index table");
     }
     const std::optional<glm::dquat> q = wire::get_orientation(reader, bits);
     if (!q) {
-      rollback();
       return malformed("orientations: " + std::to_string(c.orientations().size()) +
                        " bytes, too few for " + std::to_string(changed_.size()) + " objects");
     }
     ObjectState s;
-    s.object_id = table[i];
+    s.object_id = *id;
     s.orientation = math::Quat(*q);
     out.objects.push_back(std::move(s));
   }
+  table.commit();
   out.component_bits = bits;
   out.max_error_deg = c.max_error_deg();
   return absl::OkStatus();

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "index_table_edit.h"
 #include "rotsync/client/types.h"
 #include "rotsync/v1/rotsync.pb.h"
 
@@ -29,9 +30,7 @@ class CompactDecoder {
   explicit CompactDecoder(std::vector<std::string> table) : ids_(std::move(table)) {}
   const std::vector<std::string>& table() const noexcept { return ids_; }
 
-  // Indexes are below this (a room holds at most a few million objects):
-  // a bound on the memory a hostile peer's frame can make the table take.
-  static constexpr std::uint32_t kMaxIndex = 1u << 24;
+  static constexpr std::uint32_t kMaxIndex = internal::kMaxIndex;
 
   // Decodes frame.compact() into out's objects and removed_object_ids (the
   // rest of `out` is the caller's).

@@ -11,6 +11,7 @@
 #include <grpcpp/support/sync_stream.h>
 
 #include "compact_decoder.h"
+#include "segments_decoder.h"
 #include "connection.h"
 #include "convert.h"
 #include "rotsync/client/client.h"
@@ -38,6 +39,10 @@ v1::SubscribeRequest subscribe_request(std::string room_id,
       request.set_encoding(v1::FRAME_ENCODING_COMPACT);
       request.set_max_error_deg(options.max_error_deg);
       break;
+    case FrameEncoding::kSegments:
+      request.set_encoding(v1::FRAME_ENCODING_SEGMENTS);
+      request.set_max_error_deg(options.max_error_deg);
+      break;
   }
   if (options.resume_from_tick != 0) {
     request.set_resume_from_tick(options.resume_from_tick);
@@ -46,43 +51,67 @@ v1::SubscribeRequest subscribe_request(std::string room_id,
   return request;
 }
 
-// What the library refuses before any call: a COMPACT resume without the
-// index table that its first frame needs.
+// What the library refuses before any call: a COMPACT or SEGMENTS resume
+// without the index table that its first frame needs.
 absl::Status check(const SubscribeOptions& options) {
-  if (options.encoding == FrameEncoding::kCompact && options.resume_from_tick != 0 &&
-      !options.resume_compact_table) {
+  const bool indexed = options.encoding == FrameEncoding::kCompact ||
+                       options.encoding == FrameEncoding::kSegments;
+  if (indexed && options.resume_from_tick != 0 && !options.resume_compact_table) {
     return absl::InvalidArgumentError(
-        "resume_compact_table: required to resume a COMPACT stream (the previous stream's "
-        "compact_table()), got none");
+        "resume_compact_table: required to resume a COMPACT or SEGMENTS stream (the previous "
+        "stream's compact_table()), got none");
   }
-  if (options.resume_compact_table &&
-      (options.encoding != FrameEncoding::kCompact || options.resume_from_tick == 0)) {
+  if (options.resume_compact_table && (!indexed || options.resume_from_tick == 0)) {
     return absl::InvalidArgumentError(
-        "resume_compact_table: only for a COMPACT stream that resumes (resume_from_tick)");
+        "resume_compact_table: only for a COMPACT or SEGMENTS stream that resumes "
+        "(resume_from_tick)");
   }
   return absl::OkStatus();
 }
 
-internal::CompactDecoder decoder_for(const SubscribeOptions& options) {
-  return options.resume_compact_table ? internal::CompactDecoder(options.resume_compact_table->ids)
-                                      : internal::CompactDecoder();
-}
+}  // namespace
 
-// A frame as the caller sees it: COMPACT frames decoded by the stream's
-// table. A frame that cannot be decoded ends the stream (`error`).
-std::optional<Frame> decode(const v1::Frame& message, internal::CompactDecoder& compact,
-                            absl::Status& error) {
-  Frame frame = from_proto(message);
-  if (message.has_compact()) {
-    if (absl::Status s = compact.apply(message, frame); !s.ok()) {
+namespace internal {
+
+// A stream's decoder: the index table of its encoding (COMPACT or
+// SEGMENTS; PROTO frames need none).
+struct StreamDecoder {
+  bool segments = false;
+  internal::CompactDecoder compact;
+  internal::SegmentsDecoder segmented;
+
+  explicit StreamDecoder(const SubscribeOptions& options)
+      : segments(options.encoding == FrameEncoding::kSegments) {
+    if (!options.resume_compact_table) return;
+    if (segments) {
+      segmented = internal::SegmentsDecoder(options.resume_compact_table->ids);
+    } else {
+      compact = internal::CompactDecoder(options.resume_compact_table->ids);
+    }
+  }
+  CompactIndexTable table() const { return {segments ? segmented.table() : compact.table()}; }
+
+  // A frame as the caller sees it: COMPACT and SEGMENTS frames decoded by
+  // the stream's table. A frame that cannot be decoded ends the stream
+  // (`error`).
+  std::optional<Frame> decode(const v1::Frame& message, absl::Status& error) {
+    Frame frame = from_proto(message);
+    absl::Status s;
+    if (message.has_compact()) {
+      s = compact.apply(message, frame);
+    } else if (message.has_segments()) {
+      s = segmented.apply(message, frame);
+    }
+    if (!s.ok()) {
       error = std::move(s);
       return std::nullopt;
     }
+    return frame;
   }
-  return frame;
-}
+};
 
-}  // namespace
+
+}  // namespace internal
 
 // --- Subscription ---------------------------------------------------------
 
@@ -92,12 +121,12 @@ struct Subscription::Impl {
   std::shared_ptr<const Connection> connection;
   grpc::ClientContext context;
   std::unique_ptr<grpc::ClientReader<v1::SubscribeResponse>> reader;
-  internal::CompactDecoder compact;
+  internal::StreamDecoder compact;
   bool ended = false;
   absl::Status status;
 
   Impl(std::shared_ptr<const Connection> c, const v1::SubscribeRequest& request,
-       absl::Status precheck, internal::CompactDecoder decoder)
+       absl::Status precheck, internal::StreamDecoder decoder)
       : connection(std::move(c)), compact(std::move(decoder)) {
     if (!precheck.ok()) {
       ended = true;
@@ -129,7 +158,7 @@ struct Subscription::Impl {
     v1::SubscribeResponse response;
     if (reader->Read(&response)) {
       absl::Status error;
-      if (auto frame = decode(response.frame(), compact, error)) return frame;
+      if (auto frame = compact.decode(response.frame(), error)) return frame;
       // Undecodable: end the call, and say why rather than how it ended.
       context.TryCancel();
       while (reader->Read(&response)) {
@@ -154,7 +183,7 @@ Subscription::~Subscription() = default;
 std::optional<Frame> Subscription::next() { return impl_->next(); }
 absl::Status Subscription::status() const { return impl_->status; }
 void Subscription::cancel() { impl_->context.TryCancel(); }
-CompactIndexTable Subscription::compact_table() const { return {impl_->compact.table()}; }
+CompactIndexTable Subscription::compact_table() const { return impl_->compact.table(); }
 
 // --- CallbackSubscription -------------------------------------------------
 
@@ -268,10 +297,10 @@ struct SyncStream::Impl {
   bool closed = false;  // guarded by write_mutex
   bool ended = false;   // reading side only
   absl::Status status;  // reading side only
-  internal::CompactDecoder compact;  // reading side only
+  internal::StreamDecoder compact;  // reading side only
 
   Impl(std::shared_ptr<const Connection> c, v1::SubscribeRequest request,
-       absl::Status precheck, internal::CompactDecoder decoder)
+       absl::Status precheck, internal::StreamDecoder decoder)
       : connection(std::move(c)), compact(std::move(decoder)) {
     if (!precheck.ok()) {
       closed = true;
@@ -338,7 +367,7 @@ std::optional<Frame> SyncStream::next() {
   v1::SyncResponse response;
   if (impl_->stream->Read(&response)) {
     absl::Status error;
-    if (auto frame = decode(response.frame(), impl_->compact, error)) return frame;
+    if (auto frame = impl_->compact.decode(response.frame(), error)) return frame;
     impl_->context.TryCancel();
     while (impl_->stream->Read(&response)) {
     }
@@ -361,14 +390,14 @@ void SyncStream::close() {
 
 absl::Status SyncStream::status() const { return impl_->status; }
 void SyncStream::cancel() { impl_->context.TryCancel(); }
-CompactIndexTable SyncStream::compact_table() const { return {impl_->compact.table()}; }
+CompactIndexTable SyncStream::compact_table() const { return impl_->compact.table(); }
 
 // --- Client's stream factories ----------------------------------------------
 
 Subscription Client::subscribe(std::string room_id,
                                SubscribeOptions options) const {
   absl::Status precheck = check(options);
-  internal::CompactDecoder decoder = decoder_for(options);
+  internal::StreamDecoder decoder(options);
   return Subscription(std::make_unique<Subscription::Impl>(
       connection_, subscribe_request(std::move(room_id), std::move(options)),
       std::move(precheck), std::move(decoder)));
@@ -402,7 +431,7 @@ TargetPusher Client::push_targets(std::string room_id) const {
 
 SyncStream Client::sync(std::string room_id, SubscribeOptions options) const {
   absl::Status precheck = check(options);
-  internal::CompactDecoder decoder = decoder_for(options);
+  internal::StreamDecoder decoder(options);
   return SyncStream(std::make_unique<SyncStream::Impl>(
       connection_, subscribe_request(std::move(room_id), std::move(options)),
       std::move(precheck), std::move(decoder)));

@@ -10,6 +10,7 @@ add_library(rotsync_codec
   frame_encoder.cc
   frame_head.cc
   compact_frame_encoder.cc
+  segments_frame_encoder.cc
   frame_writer.cc
   request_parse.cc)
 add_library(rotsync::codec ALIAS rotsync_codec)

@@ -23,7 +23,7 @@
 
 namespace rotsync::codec {
 
-class CompactFrameEncoder final : public FrameWriter {
+class CompactFrameEncoder final : public SinkFrameWriter {
  public:
   // `object_ids`: sorted and unique, empty for all; `component_bits` in
   // [wire::kMinComponentBits, wire::kMaxComponentBits].

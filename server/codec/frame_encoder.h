@@ -38,7 +38,7 @@
 
 namespace rotsync::codec {
 
-class FrameEncoder final : public FrameWriter {
+class FrameEncoder final : public SinkFrameWriter {
  public:
   // `object_ids`: sorted and unique (SubscribeOptions), empty for all.
   FrameEncoder(std::string room_id, std::vector<std::string> object_ids,

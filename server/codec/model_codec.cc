@@ -11,6 +11,7 @@
 
 #include "rotsync/math/validate.h"
 #include "rotsync/wire/compact.h"
+#include "rotsync/wire/segments.h"
 #include "server/codec/geometry_codec.h"
 #include "server/codec/ids.h"
 #include "server/codec/target_codec.h"
@@ -211,6 +212,9 @@ absl::StatusOr<SubscribeOptions> parse_subscribe(
     case v1::FRAME_ENCODING_COMPACT:
       out.encoding = SubscribeOptions::Encoding::kCompact;
       break;
+    case v1::FRAME_ENCODING_SEGMENTS:
+      out.encoding = SubscribeOptions::Encoding::kSegments;
+      break;
     default:
       return invalid_argument(field.child("encoding"),
                               "unknown encoding " + std::to_string(request.encoding()));
@@ -219,24 +223,32 @@ absl::StatusOr<SubscribeOptions> parse_subscribe(
   if (out.encoding == SubscribeOptions::Encoding::kProto) {
     if (max_error != 0) {
       return invalid_argument(field.child("max_error_deg"),
-                              "applies to the COMPACT encoding only (PROTO frames carry "
+                              "applies to the COMPACT and SEGMENTS encodings only (PROTO "
+                              "frames carry "
                               "floats), got " + absl::StrCat(max_error));
     }
   } else {
+    const bool segments = out.encoding == SubscribeOptions::Encoding::kSegments;
+    const char* name = segments ? "SEGMENTS" : "COMPACT";
     if (out.euler) {
       return invalid_argument(field.child("euler_sequence"),
-                              "COMPACT frames carry no Euler angles; ask for the PROTO "
-                              "encoding, got '" + request.euler_sequence() + "'");
+                              std::string(name) + " frames carry no Euler angles; ask for the "
+                              "PROTO encoding, got '" + request.euler_sequence() + "'");
     }
     const double wanted = max_error == 0 ? wire::kDefaultMaxErrorDeg : max_error;
-    const std::optional<int> bits =
-        std::isfinite(wanted) ? wire::component_bits_for(wanted) : std::nullopt;
+    std::optional<int> bits;
+    if (std::isfinite(wanted)) {
+      bits = segments ? wire::segments_bits_for(wanted) : wire::component_bits_for(wanted);
+    }
     if (!bits) {
+      const double least = segments ? wire::segments_max_error_deg(wire::kFloatComponentBits)
+                                    : wire::max_error_deg(wire::kMaxComponentBits);
       return invalid_argument(
           field.child("max_error_deg"),
-          "must be finite and at least " +
-              absl::StrFormat("%.4f", wire::max_error_deg(wire::kMaxComponentBits)) +
-              " (the bound at 16 bits per component), got " + absl::StrCat(max_error));
+          "must be finite and at least " + absl::StrFormat("%.4f", least) +
+              (segments ? " (the bound with float orientations)"
+                        : " (the bound at 16 bits per component)") +
+              ", got " + absl::StrCat(max_error));
     }
     out.component_bits = *bits;
   }

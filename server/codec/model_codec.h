@@ -69,9 +69,11 @@ struct SubscribeOptions {
   // created later).
   std::vector<std::string> object_ids;
   std::optional<math::EulerSequence> euler;  // add Euler angles (degrees)
-  enum class Encoding { kProto, kCompact };
+  enum class Encoding { kProto, kCompact, kSegments };
   Encoding encoding = Encoding::kProto;
-  int component_bits = 0;  // kCompact: 4..16 (wire::component_bits_for)
+  // kCompact: 4..16 (wire::component_bits_for); kSegments: 4..16 or 32
+  // (wire::segments_bits_for).
+  int component_bits = 0;
   core::Tick frame_interval_ticks = 1;  // 1..kMaxFrameIntervalTicks
   // Resume from this tick (0: no), whose frame had this server time.
   core::Tick resume_from_tick = 0;
@@ -83,7 +85,8 @@ inline constexpr core::Tick kMaxFrameIntervalTicks = 240;
 // max_object_ids ids (INVALID_ARGUMENT beyond); euler_sequence empty or a
 // valid sequence (PROTO only); frame_interval_ticks at most
 // kMaxFrameIntervalTicks; encoding PROTO, COMPACT or unspecified;
-// max_error_deg only with COMPACT, finite and promised by 16 bits or fewer;
+// max_error_deg only with COMPACT (finite, promised by 16 bits or fewer)
+// or SEGMENTS (finite, promised by 16 bits or floats);
 // resume_tick_time set exactly when resume_from_tick is (the room's last
 // tick is checked by the service). Every INVALID_ARGUMENT names its field
 // and value. `field` prefixes every path ("subscribe" for Sync).

@@ -60,6 +60,10 @@ struct ServerConfig {
   // heartbeat, not 60 empty writes a second per stream. Milliseconds,
   // rounded up to whole ticks of the room; 0: an empty frame every tick.
   std::uint32_t idle_frame_interval_ms = 1000;
+  // SEGMENTS streams are sent every object's motion again (a keyframe)
+  // within about this long, so that nothing a client got wrong lasts.
+  // Milliseconds, rounded up to whole ticks of the room; 0: never.
+  std::uint32_t segments_keyframe_ms = 5000;
   // Commands (SetTarget and the like) a room queues for its next tick, and
   // of those, how many may come from one principal.
   std::uint32_t max_pending_commands = 1'000'000;

@@ -343,6 +343,11 @@ std::vector<Setting> make_table() {
              "this often, as a heartbeat; 0: every tick.",
              "250"},
             &C::idle_frame_interval_ms, 0, 3'600'000, "milliseconds"));
+  add(whole({"segments-keyframe-ms", "Limits", "MS",
+             "SEGMENTS subscribers are sent every object's motion again (a keyframe) at "
+             "least this often, in small batches; 0: never.",
+             "5000"},
+            &C::segments_keyframe_ms, 0, 3'600'000, "milliseconds"));
   add(whole({"max-pending-commands", "Limits", "N",
              "Commands a room queues for its next tick.", "2000000"},
             &C::max_pending_commands, 1, 100'000'000));

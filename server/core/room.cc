@@ -5,6 +5,9 @@
 #include <cassert>
 #include <cmath>
 
+#include <glm/ext/quaternion_double.hpp>
+#include <glm/ext/quaternion_geometric.hpp>
+
 #include "rotsync/math/quaternion.h"
 #include "rotsync/math/validate.h"
 
@@ -83,6 +86,7 @@ absl::Status Room::create_object(const ObjectSpec& spec) {
   ids_.push_back(spec.id);
   indexes_.push_back(index);
   created_for_.push_back(last_tick_ + 1);
+  motion_since_.push_back(last_tick_ + 1);
   slots_.insert(slot);  // after the push: hashing reads ids_[slot]
   return absl::OkStatus();
 }
@@ -117,6 +121,7 @@ void Room::remove_slot(std::uint32_t slot) {
     ids_[slot] = std::move(ids_[last]);
     indexes_[slot] = indexes_[last];
     created_for_[slot] = created_for_[last];
+    motion_since_[slot] = motion_since_[last];
     slots_.insert(slot);
     if (auto node = extras_.extract(last); !node.empty()) {
       node.key() = slot;
@@ -131,6 +136,7 @@ void Room::remove_slot(std::uint32_t slot) {
   ids_.pop_back();
   indexes_.pop_back();
   created_for_.pop_back();
+  motion_since_.pop_back();
 }
 
 void Room::end_turn(std::uint32_t slot, Tick moved_at) {
@@ -366,6 +372,10 @@ TickStats Room::run_tick(Tick tick, Nanos server_time, std::uint64_t missed,
   std::vector<std::uint32_t> snapped;
   for (const std::uint32_t slot : dirty_) {
     Object& o = objects_[slot];
+    // A command may leave the motion as it was (a speed an object at rest
+    // does not use); reporting it again costs a few bytes, missing one a
+    // wrong object.
+    motion_since_[slot] = tick;
     // A snap ended any turn (apply()); a target that came after it in this
     // tick starts a new one from the snapped orientation, and the moving
     // objects' loop announces it.
@@ -456,9 +466,8 @@ std::optional<TickStats> Room::tick_if_due(Nanos now, FrameSink& sink) {
   return stats;
 }
 
-bool Room::changes_since(Tick since, FrameSink& sink) const {
-  if (since < removal_log_horizon_) return false;
-  sink.begin(last_tick_, schedule_.deadline(last_tick_));
+template <typename Sink>
+void Room::report_removals_and_indexes(Tick since, Sink& sink) const {
   // An id deleted, re-created and deleted again is in the log more than
   // once: a frame lists it once.
   absl::flat_hash_set<std::string_view> removed;
@@ -472,6 +481,12 @@ bool Room::changes_since(Tick since, FrameSink& sink) const {
   for (std::uint32_t slot = 0; slot < objects_.size(); ++slot) {
     if (created_for_[slot] > since) sink.indexed(indexes_[slot], ids_[slot]);
   }
+}
+
+bool Room::changes_since(Tick since, FrameSink& sink) const {
+  if (since < removal_log_horizon_) return false;
+  sink.begin(last_tick_, schedule_.deadline(last_tick_));
+  report_removals_and_indexes(since, sink);
   for (std::uint32_t slot = 0; slot < objects_.size(); ++slot) {
     if (last_changed_of(slot) > since) {
       sink.object(ids_[slot], indexes_[slot], orientation_of(slot));
@@ -486,6 +501,55 @@ void Room::snapshot(FrameSink& sink) const {
   for (std::uint32_t slot = 0; slot < objects_.size(); ++slot) sink.indexed(indexes_[slot], ids_[slot]);
   for (std::uint32_t slot = 0; slot < objects_.size(); ++slot) {
     sink.object(ids_[slot], indexes_[slot], orientation_of(slot));
+  }
+  sink.end();
+}
+
+Motion Room::motion_of(std::uint32_t slot) const {
+  const Object& o = objects_[slot];
+  Motion m;
+  m.orientation = orientation_of(slot);
+  if (o.turn < 0) return m;
+  const auto i = static_cast<math::TurnSet::Index>(o.turn);
+  m.turning = true;
+  m.start = turns_.start_f(i);
+  m.target = turns_.target_f(i);
+  m.steps = turns_.steps_to_arrive(i);
+  m.origin = last_tick_ - static_cast<Tick>(turns_.steps_taken(i));
+  // The arc as 4-vectors, by atan2 (acos loses half the digits near 0),
+  // from the floats the turn steps from: the phase reaches it on arrival.
+  const glm::dquat s(m.start), t(m.target);
+  const double arc = 2 * std::atan2(glm::length(s - t), glm::length(s + t));
+  m.fraction_per_step = arc > 0 ? turns_.phase_per_step(i) / arc : 1.0;
+  return m;
+}
+
+bool Room::motions_since(Tick since, MotionSink& sink, KeyframeCursor* keyframes) const {
+  if (since < removal_log_horizon_) return false;
+  sink.begin(last_tick_, schedule_.deadline(last_tick_));
+  report_removals_and_indexes(since, sink);
+  const auto n = static_cast<std::uint32_t>(objects_.size());
+  for (std::uint32_t slot = 0; slot < n; ++slot) {
+    if (motion_since_[slot] > since) sink.motion(ids_[slot], indexes_[slot], motion_of(slot));
+  }
+  if (keyframes != nullptr && n > 0) {
+    std::uint32_t slot = keyframes->next % n;
+    for (std::size_t i = 0; i < std::min<std::size_t>(keyframes->count, n); ++i) {
+      // Those reported above already have their motion in this frame.
+      if (motion_since_[slot] <= since) sink.motion(ids_[slot], indexes_[slot], motion_of(slot));
+      slot = slot + 1 == n ? 0 : slot + 1;
+    }
+    keyframes->next = slot;
+  }
+  sink.end();
+  return true;
+}
+
+void Room::motion_snapshot(MotionSink& sink) const {
+  sink.begin(last_tick_, schedule_.deadline(last_tick_));
+  for (std::uint32_t slot = 0; slot < objects_.size(); ++slot) sink.indexed(indexes_[slot], ids_[slot]);
+  for (std::uint32_t slot = 0; slot < objects_.size(); ++slot) {
+    sink.motion(ids_[slot], indexes_[slot], motion_of(slot));
   }
   sink.end();
 }

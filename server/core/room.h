@@ -94,6 +94,45 @@ class FrameSink {
   virtual void end() = 0;
 };
 
+// An object's motion, as SEGMENTS frames carry it: at rest, or a turn
+// whose orientation at tick T is step k = T - origin of rotsync::math::
+// TurnSet's closed form (the target from step `steps` on).
+struct Motion {
+  bool turning = false;
+  glm::quat orientation{1, 0, 0, 0};  // at the frame's tick (at rest: always)
+  // Turning only: the turn as the room steps it (float, as stored; the
+  // target sign-aligned with the start), and the fraction of the arc from
+  // start to target it covers per step (step k is slerp(start, target,
+  // k * fraction), up to float rounding).
+  Tick origin = 0;
+  glm::quat start{1, 0, 0, 0};
+  glm::quat target{1, 0, 0, 0};
+  double fraction_per_step = 1;
+  std::int32_t steps = 1;
+};
+
+// Receives objects' motions (Room::motions_since, motion_snapshot), with
+// removals and new indexes in the order and with the meaning FrameSink
+// gives them. Called synchronously; ids valid only during the call.
+class MotionSink {
+ public:
+  virtual ~MotionSink() = default;
+  virtual void begin(Tick tick, Nanos server_time) = 0;
+  virtual void removed(std::string_view id, ObjectIndex index) = 0;
+  virtual void indexed(ObjectIndex index, std::string_view id) = 0;
+  virtual void motion(std::string_view id, ObjectIndex index, const Motion& motion) = 0;
+  virtual void end() = 0;
+};
+
+// A round-robin over a room's objects, for motions_since's keyframes: the
+// next `count` objects from `next` (a position in the room's storage,
+// wrapping; objects move in it when others are deleted, so "every object
+// in turn" holds up to those moves).
+struct KeyframeCursor {
+  std::uint32_t next = 0;
+  std::size_t count = 0;
+};
+
 struct RoomLimits {
   std::uint32_t max_objects = 100'000;
   std::uint32_t max_pending_commands = 1'000'000;
@@ -192,6 +231,19 @@ class Room {
   // needs a snapshot. Cost: one pass over the room's objects.
   bool changes_since(Tick since, FrameSink& sink) const;
 
+  // Motions (SEGMENTS): as changes_since, one frame at the last tick, with
+  // the motion of every object whose motion changed (a turn started or
+  // ended early, a snap, a creation) after `since`; a turn's arrival is no
+  // change (a reader computes it). With `keyframes`, also the motions of
+  // keyframes->count other objects from keyframes->next on, which is
+  // advanced. False, reporting nothing, when removals that old are
+  // forgotten. Cost: one pass over the room's objects.
+  bool motions_since(Tick since, MotionSink& sink, KeyframeCursor* keyframes = nullptr) const;
+  // Every object's motion as one frame at the last tick.
+  void motion_snapshot(MotionSink& sink) const;
+  // The motion of the object in storage position `slot` now.
+  Motion motion_of(std::uint32_t slot) const;
+
  private:
   // Per object, kept small (48 bytes, plus its id in ids_): a tick walks
   // the moving ones, and a room may hold a million. While an object turns,
@@ -242,6 +294,10 @@ class Room {
   void remove_slot(std::uint32_t slot);
   glm::quat orientation_of(std::uint32_t slot) const noexcept;
   Tick last_changed_of(std::uint32_t slot) const noexcept;
+  // Reports the removals after `since` (each id once) and the indexes
+  // given after it, to a FrameSink or a MotionSink.
+  template <typename Sink>
+  void report_removals_and_indexes(Tick since, Sink& sink) const;
   ObjectInfo info(std::uint32_t slot) const;
   std::optional<std::uint32_t> find(std::string_view id) const;
 
@@ -257,6 +313,9 @@ class Room {
   // By slot: the first tick whose frame can carry the object's creation (a
   // reader whose last frame is older has not seen its index).
   std::vector<Tick> created_for_;
+  // By slot: the first tick whose frame carries the object's current
+  // motion (see Motion; a turn's arrival does not change it).
+  std::vector<Tick> motion_since_;
   std::vector<ObjectIndex> free_indexes_;  // a min-heap: the smallest is given first
   ObjectIndex next_index_ = 0;             // never given yet, from here on
   absl::flat_hash_set<std::uint32_t, SlotHash, SlotEq> slots_{

@@ -21,9 +21,10 @@ namespace {
 
 RoomStreams::RoomStreams(std::string room_id, codec::WallClock clock,
                          core::Tick idle_frame_ticks, const core::Clock* limits_clock,
-                         metrics::Metrics* metrics)
+                         metrics::Metrics* metrics, core::Tick keyframe_ticks)
     : room_id_(std::move(room_id)),
       clock_(clock),
+      writer_settings_{clock, keyframe_ticks},
       idle_frame_ticks_(idle_frame_ticks),
       limits_clock_(limits_clock),
       metrics_(metrics) {}
@@ -37,9 +38,18 @@ RoomStreams::~RoomStreams() = default;
 
 std::string RoomStreams::kind_key(const codec::SubscribeOptions& options) {
   // Ids cannot contain control characters, so '\n' separates unambiguously.
-  std::string key = options.encoding == codec::SubscribeOptions::Encoding::kCompact
-                        ? "compact/" + std::to_string(options.component_bits)
-                        : std::string("proto");
+  std::string key;
+  switch (options.encoding) {
+    case codec::SubscribeOptions::Encoding::kProto:
+      key = "proto";
+      break;
+    case codec::SubscribeOptions::Encoding::kCompact:
+      key = "compact/" + std::to_string(options.component_bits);
+      break;
+    case codec::SubscribeOptions::Encoding::kSegments:
+      key = "segments/" + std::to_string(options.component_bits);
+      break;
+  }
   key += '/' + std::to_string(options.frame_interval_ticks) + '/';
   if (options.euler) key += options.euler->name();
   for (const std::string& id : options.object_ids) {
@@ -58,7 +68,7 @@ bool RoomStreams::add(std::shared_ptr<FrameStream> stream,
   if (closed_) return false;
   std::string key = kind_key(options);
   auto& kind = kinds_[key];
-  if (!kind) kind = std::make_shared<Kind>(std::move(key), room_id_, options, clock_);
+  if (!kind) kind = std::make_shared<Kind>(std::move(key), room_id_, options, writer_settings_);
   kind->streams.push_back({stream, budget});
   Subscriber s{std::move(stream), kind, std::move(budget), options.resume_from_tick,
                options.resume_tick_unix_nanos};
@@ -132,7 +142,7 @@ core::FrameSink& RoomStreams::sink() {
     for (const auto& [key, kind] : kinds_) ticking_.push_back(kind);
   }
   for (const auto& kind : ticking_) {
-    if (kind->interval == 1) fan_out_.kinds.push_back(kind);
+    if (kind->fed()) fan_out_.kinds.push_back(kind);
   }
   if (fan_out_.kinds.empty()) return null_sink_;  // nobody listens every tick
   return fan_out_;
@@ -157,26 +167,26 @@ void keep_frame(Kind& k, ::grpc::ByteBuffer bytes) {
 void RoomStreams::FanOut::begin(core::Tick tick, core::Nanos server_time) {
   for (const auto& k : kinds) {
     k->encoder->set_kind(v1::FRAME_KIND_DELTA);
-    k->encoder->begin(tick, server_time);
+    k->encoder->tick_sink()->begin(tick, server_time);
   }
 }
 
 void RoomStreams::FanOut::removed(std::string_view id, core::ObjectIndex index) {
-  for (const auto& k : kinds) k->encoder->removed(id, index);
+  for (const auto& k : kinds) k->encoder->tick_sink()->removed(id, index);
 }
 
 void RoomStreams::FanOut::indexed(core::ObjectIndex index, std::string_view id) {
-  for (const auto& k : kinds) k->encoder->indexed(index, id);
+  for (const auto& k : kinds) k->encoder->tick_sink()->indexed(index, id);
 }
 
 void RoomStreams::FanOut::object(std::string_view id, core::ObjectIndex index,
                                  const glm::quat& orientation) {
-  for (const auto& k : kinds) k->encoder->object(id, index, orientation);
+  for (const auto& k : kinds) k->encoder->tick_sink()->object(id, index, orientation);
 }
 
 void RoomStreams::FanOut::end() {
   for (const auto& k : kinds) {
-    k->encoder->end();
+    k->encoder->tick_sink()->end();
     keep_frame(*k, to_byte_buffer(k->encoder->bytes()));
   }
 }
@@ -187,9 +197,9 @@ void RoomStreams::build_interval_frame(Kind& kind, const core::Room& room) {
   // (a burst of deletions) sends its kind a snapshot, which replaces state.
   codec::FrameWriter& e = *kind.encoder;
   e.set_kind(v1::FRAME_KIND_DELTA);
-  if (!room.changes_since(kind.last_change_tick, e)) {
+  if (!e.write_since(room, kind.last_change_tick, /*regular=*/true)) {
     e.set_kind(v1::FRAME_KIND_SNAPSHOT);
-    room.snapshot(e);
+    e.write_snapshot(room);
   }
   keep_frame(kind, to_byte_buffer(e.bytes()));
 }
@@ -207,14 +217,14 @@ bool RoomStreams::same_tick_time(const core::Room& room, core::Tick tick,
   codec::FrameWriter& e = *kind.encoder;
   if (frame_kind == v1::FRAME_KIND_COALESCED) {
     e.set_kind(v1::FRAME_KIND_COALESCED);
-    if (room.changes_since(since, e)) {
+    if (e.write_since(room, since, /*regular=*/false)) {
       *coalesced = true;
       return to_byte_buffer(e.bytes());
     }
     // Deletions that old are forgotten: only a snapshot is complete.
   }
   e.set_kind(v1::FRAME_KIND_SNAPSHOT);
-  room.snapshot(e);
+  e.write_snapshot(room);
   return to_byte_buffer(e.bytes());
 }
 
@@ -224,9 +234,9 @@ void RoomStreams::after_tick(const core::Room& room) {
   // One reading for the tick's charges, not one per stream.
   if (limits_clock_ != nullptr) charge_now_ = limits_clock_->now();
 
-  // Kinds with a frame interval: their frame, when one is due.
+  // Kinds not fed by the tick's report: their frame, when one is due.
   for (const auto& kind : ticking_) {
-    if (kind->interval == 1) continue;
+    if (kind->fed()) continue;
     if (!kind->started) {
       // Its streams start from snapshots at this tick or later.
       kind->started = true;

@@ -5,11 +5,12 @@
 //                subscription (object filter, Euler sequence, encoding and
 //                precision, frame interval) in use, never per subscriber;
 //                with no subscribers nothing is encoded. Kinds with a frame
-//                interval N > 1 are not encoded here;
+//                interval N > 1, and SEGMENTS kinds, are not encoded here;
 //   after_tick() under the room's lock: at ticks that are multiples of N,
-//                the frame of each kind of interval N, built from the room
-//                (Room::changes_since the kind's previous frame: what
-//                changed in between, coalesced); snapshots for new
+//                the frame of each of those kinds, built from the room
+//                (Room::changes_since, or motions_since, the kind's
+//                previous frame: what changed in between, coalesced);
+//                snapshots for new
 //                subscribers (or, for one that resumes from a tick the room
 //                still remembers, a COALESCED catch-up since it) and
 //                catch-up frames for drained lagging ones, each built once
@@ -78,12 +79,16 @@ class RoomStreams final : public runtime::RoomPublisher {
   // `limits_clock`: the time the update budgets are charged at (the call
   // gate's clock); it and `metrics` may be null only when no stream is
   // added with a budget.
+  // `keyframe_ticks`: SEGMENTS streams are sent every object's motion
+  // again within about this many ticks (0: never).
   RoomStreams(std::string room_id, codec::WallClock clock, core::Tick idle_frame_ticks = 0,
-              const core::Clock* limits_clock = nullptr, metrics::Metrics* metrics = nullptr);
+              const core::Clock* limits_clock = nullptr, metrics::Metrics* metrics = nullptr,
+              core::Tick keyframe_ticks = 0);
   ~RoomStreams() override;
 
   // The heartbeat interval in ticks of a room ticking at `tick_hz` for an
-  // idle interval of `idle_ms` milliseconds, rounded up: 0 for 0 (every tick).
+  // idle interval of `idle_ms` milliseconds, rounded up: 0 for 0 (every
+  // tick). Also the keyframe interval's ticks, for `keyframe_ms`.
   static core::Tick idle_frame_ticks(std::uint32_t idle_ms, double tick_hz);
 
   // Subscribes `stream` with `options` (room_id already checked), its
@@ -112,13 +117,16 @@ class RoomStreams final : public runtime::RoomPublisher {
   // One kind of subscription: its encoder, this tick's frame, its streams.
   struct Kind {
     Kind(std::string key_in, std::string room_id, const codec::SubscribeOptions& options,
-         codec::WallClock clock)
+         const codec::WriterSettings& settings)
         : key(std::move(key_in)),
-          encoder(codec::make_frame_writer(std::move(room_id), options, clock)),
+          encoder(codec::make_frame_writer(std::move(room_id), options, settings)),
           filter_size(options.object_ids.size()),
           interval(options.frame_interval_ticks) {}
     const std::string key;
     const std::unique_ptr<codec::FrameWriter> encoder;  // tick thread only
+    // Fed by the tick's report (interval 1 and a writer with a tick sink),
+    // or built in after_tick() from the room.
+    bool fed() const { return interval == 1 && encoder->tick_sink() != nullptr; }
     const std::size_t filter_size;  // 0: every object
     const core::Tick interval;      // frames at ticks that are multiples of it
     bool started = false;           // tick thread: has seen a tick (interval > 1)
@@ -178,6 +186,7 @@ class RoomStreams final : public runtime::RoomPublisher {
 
   const std::string room_id_;
   const codec::WallClock clock_;
+  const codec::WriterSettings writer_settings_;
   const core::Tick idle_frame_ticks_;
   const core::Clock* const limits_clock_;
   metrics::Metrics* const metrics_;
@@ -194,7 +203,7 @@ class RoomStreams final : public runtime::RoomPublisher {
   core::Tick subscribed_ = 0;  // streams ever added: the next phase
 
   // Tick thread only.
-  FanOut fan_out_;  // the kinds of interval 1
+  FanOut fan_out_;  // the kinds fed by the tick's report
   std::vector<std::shared_ptr<Kind>> ticking_;  // every kind of this tick
   class NullSink final : public core::FrameSink {
     void begin(core::Tick, core::Nanos) override {}

@@ -21,7 +21,7 @@ absl::StatusOr<Rooms::Room> Rooms::create(const std::string& id, double tick_hz,
   limits.max_pending_per_source = config_.max_pending_commands_per_principal;
   auto streams = std::make_shared<RoomStreams>(
       id, wall_clock_, RoomStreams::idle_frame_ticks(config_.idle_frame_interval_ms, tick_hz),
-      &clock_, metrics_);
+      &clock_, metrics_, RoomStreams::idle_frame_ticks(config_.segments_keyframe_ms, tick_hz));
   std::unique_lock lock(mu_);
   // The room's tick clock starts now; its creation time on the wire is the
   // same instant on the wall clock.

@@ -23,10 +23,10 @@ rotsync_warnings(rotsync_client_convert_test)
 gtest_discover_tests(rotsync_client_convert_test
   PROPERTIES LABELS "unit" TIMEOUT 60)
 
-# The COMPACT decoder on the shared golden vectors (tests/data/wire), and
-# malformed frames (no server; label "unit").
+# The COMPACT and SEGMENTS decoders on the shared golden vectors
+# (tests/data/wire), and malformed frames (no server; label "unit").
 find_package(nlohmann_json CONFIG REQUIRED)
-add_executable(rotsync_client_compact_test compact_decoder_test.cc)
+add_executable(rotsync_client_compact_test compact_decoder_test.cc segments_decoder_test.cc)
 target_include_directories(rotsync_client_compact_test PRIVATE
   ${PROJECT_SOURCE_DIR}/client/src)
 target_link_libraries(rotsync_client_compact_test PRIVATE

@@ -5,6 +5,8 @@
 #include <cassert>
 #include <cmath>
 
+#include "rotsync/wire/protobuf_writer.h"
+
 namespace rotsync::wire {
 namespace {
 
@@ -109,29 +111,6 @@ std::optional<glm::dquat> get_orientation(BitReader& in, int bits) {
   const double norm = std::sqrt(sum + c[largest] * c[largest]);
   return glm::dquat(c[3] / norm, c[0] / norm, c[1] / norm, c[2] / norm);  // (w, x, y, z)
 }
-
-namespace {
-
-void put_varint(std::string& out, std::uint64_t v) {
-  while (v >= 0x80) {
-    out.push_back(static_cast<char>((v & 0x7f) | 0x80));
-    v >>= 7;
-  }
-  out.push_back(static_cast<char>(v));
-}
-
-bool get_varint(std::string_view bytes, std::size_t& at, std::uint64_t& v) {
-  v = 0;
-  for (int shift = 0; shift < 64; shift += 7) {
-    if (at == bytes.size()) return false;
-    const auto b = static_cast<unsigned char>(bytes[at++]);
-    v |= static_cast<std::uint64_t>(b & 0x7f) << shift;
-    if ((b & 0x80) == 0) return true;
-  }
-  return false;
-}
-
-}  // namespace
 
 void IndexListWriter::add(std::uint32_t index) {
   if (run_size_ > 0 && index == run_start_ + run_size_) {

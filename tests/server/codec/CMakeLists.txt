@@ -6,6 +6,7 @@ add_executable(rotsync_codec_test
   model_codec_test.cc
   frame_encoder_test.cc
   compact_frame_encoder_test.cc
+  segments_frame_encoder_test.cc
   request_parse_test.cc)
 find_package(nlohmann_json CONFIG REQUIRED)
 target_link_libraries(rotsync_codec_test PRIVATE

@@ -382,14 +382,37 @@ TEST(ParseSubscribe, EncodingIntervalAndResume) {
   r.clear_resume_tick_time();
   r.set_max_error_deg(0.3);
   EXPECT_INVALID(parse_subscribe(r, 128, 10),
-                 "max_error_deg: applies to the COMPACT encoding only (PROTO frames carry "
-                 "floats), got 0.3");
+                 "max_error_deg: applies to the COMPACT and SEGMENTS encodings only (PROTO "
+                 "frames carry floats), got 0.3");
   r.set_max_error_deg(0);
   r.set_frame_interval_ticks(241);
   EXPECT_INVALID(parse_subscribe(r, 128, 10), "frame_interval_ticks: must be at most 240, got 241");
   r.set_frame_interval_ticks(0);
   r.set_encoding(static_cast<v1::FrameEncoding>(7));
   EXPECT_INVALID(parse_subscribe(r, 128, 10), "encoding: unknown encoding 7");
+}
+
+TEST(ParseSubscribe, SegmentsPickBitsOrFloatsForTheAskedError) {
+  v1::SubscribeRequest r;
+  r.set_room_id("lobby");
+  r.set_encoding(v1::FRAME_ENCODING_SEGMENTS);
+  auto o = parse_subscribe(r, 128, 10);
+  ASSERT_TRUE(o.ok()) << o.status();
+  EXPECT_EQ(o->encoding, SubscribeOptions::Encoding::kSegments);
+  EXPECT_EQ(o->component_bits, 11);  // 0.3 degrees at every point of a turn
+  r.set_max_error_deg(0.001);  // finer than 16 bits can promise: floats
+  o = parse_subscribe(r, 128, 10);
+  ASSERT_TRUE(o.ok()) << o.status();
+  EXPECT_EQ(o->component_bits, 32);
+  r.set_max_error_deg(0.0001);
+  EXPECT_INVALID(parse_subscribe(r, 128, 10),
+                 "max_error_deg: must be finite and at least 0.0006 (the bound with float "
+                 "orientations), got 0.0001");
+  r.set_max_error_deg(0);
+  r.set_euler_sequence("YXZ");
+  EXPECT_INVALID(parse_subscribe(r, 128, 10),
+                 "euler_sequence: SEGMENTS frames carry no Euler angles; ask for the PROTO "
+                 "encoding, got 'YXZ'");
 }
 
 TEST(ParseSubscribe, Errors) {

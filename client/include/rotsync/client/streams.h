@@ -66,13 +66,18 @@ struct SubscribeOptions {
   // object instead of about 33. Frames are decoded here: the caller sees
   // the same Frame values, with Frame::max_error_deg set. A frame that
   // cannot be decoded ends the stream with DATA_LOSS.
+  // kSegments: each object's motion when it changes (Frame::motions: at
+  // rest, or a turn evaluated at any tick with ObjectMotion::orientation_at,
+  // within max_error_deg of the server at every tick; below about 0.006
+  // degrees, float orientations, within 1e-5 rad); a steady turn is sent
+  // once. Objects by room index, as kCompact.
   FrameEncoding encoding = FrameEncoding::kProto;
   double max_error_deg = 0;
   // Resume after a reconnect: the tick and server_time of the last frame
   // applied from a previous stream with the same options (RoomState keeps
   // both). The first frame is then COALESCED (what changed since; apply it
   // to the state kept) when the server still can, else a SNAPSHOT. A
-  // COMPACT resume also needs the old stream's index table as of that frame
+  // COMPACT or SEGMENTS resume also needs the old stream's index table as of that frame
   // (compact_table()); without it the stream ends at once with
   // INVALID_ARGUMENT, as it would be unable to decode the first frame.
   std::uint64_t resume_from_tick = 0;

@@ -97,6 +97,25 @@ struct ObjectState {
   std::optional<EulerReading> euler;           // only if asked for
 };
 
+// An object's motion, as SEGMENTS frames carry it: at rest at
+// `orientation`, or a turn the client evaluates at any tick with the
+// server's closed form (rotsync.v1.SegmentsFrame): step k = tick - origin,
+// slerp(start, target, k * fraction_per_step) until step `steps`, which
+// lands exactly on `target`.
+struct ObjectMotion {
+  std::string object_id;
+  bool turning = false;
+  math::Quat orientation = math::identity();  // at rest: always; turning: at the frame's tick
+  std::uint64_t origin = 0;
+  math::Quat start = math::identity();
+  math::Quat target = math::identity();  // with the sign the turn needs
+  double fraction_per_step = 1;
+  std::uint32_t steps = 1;
+  // The orientation at `tick` (a whole tick, or between two for
+  // rendering): unit.
+  math::Quat orientation_at(double tick) const noexcept;
+};
+
 // A room's state at one tick.
 struct Frame {
   std::string room_id;
@@ -107,14 +126,19 @@ struct Frame {
   FrameKind kind = FrameKind::kUnspecified;
   std::vector<ObjectState> objects;             // created or changed
   std::vector<std::string> removed_object_ids;  // deleted since last frame
-  // COMPACT frames: the bits per component the server chose and the bound
-  // it guarantees on every orientation's error; 0 for PROTO frames.
+  // COMPACT and SEGMENTS frames: the bits per component the server chose
+  // (SEGMENTS: 32 for floats) and the bound it guarantees on every
+  // orientation's error (SEGMENTS: at every tick); 0 for PROTO frames.
   int component_bits = 0;
   double max_error_deg = 0;
+  // SEGMENTS frames: the motions that changed (or keyframes); `objects`
+  // then holds their orientations at this frame's tick. A motion holds
+  // until a later frame replaces it or removes its object.
+  std::vector<ObjectMotion> motions;
 };
 
 // How a subscription's frames travel (rotsync.v1.FrameEncoding).
-enum class FrameEncoding { kProto, kCompact };
+enum class FrameEncoding { kProto, kCompact, kSegments };
 
 // A gRPC health check's answer (grpc.health.v1.HealthCheckResponse).
 enum class HealthStatus { kUnknown, kServing, kNotServing, kServiceUnknown };

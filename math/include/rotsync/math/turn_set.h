@@ -86,6 +86,18 @@ class TurnSet {
   Quat orientation(Index i) const noexcept;
   // The target, sign-aligned with the start of the turn.
   Quat target(Index i) const noexcept;
+  // The turn's start and target as stored (float), and the half-angle it
+  // moves per step (radians, as 4-vectors): step k is
+  // cos(k p) start + sin(k p) u, until the arrival step writes the target.
+  glm::quat start_f(Index i) const noexcept {
+    return glm::quat(sw_[i], sx_[i], sy_[i], sz_[i]);
+  }
+  glm::quat target_f(Index i) const noexcept {
+    return glm::quat(tw_[i], tx_[i], ty_[i], tz_[i]);
+  }
+  double phase_per_step(Index i) const noexcept {
+    return static_cast<double>(phase_hi_[i]) + static_cast<double>(phase_lo_[i]);
+  }
   bool arrived(Index i) const noexcept { return step_[i] >= arrive_step_[i]; }
   std::int32_t steps_taken(Index i) const noexcept { return step_[i]; }
   std::int32_t steps_to_arrive(Index i) const noexcept {

@@ -1,4 +1,5 @@
 // The few pieces of protobuf's wire format that rotsync's encoders write by hand
+// (and the varints its decoders read)
 // (https://protobuf.dev/programming-guides/encoding/): varints, tags,
 // little-endian fixed-width numbers, length-delimited fields.
 //
@@ -39,6 +40,19 @@ inline void put_varint(std::string& out, std::uint64_t v) {
 }
 
 // Writes v at p, which has room for varint_size(v) bytes; returns the end.
+// Reads a varint at `at` (advanced past it); false when the bytes end
+// first or it runs past 10 bytes.
+inline bool get_varint(std::string_view bytes, std::size_t& at, std::uint64_t& v) noexcept {
+  v = 0;
+  for (int shift = 0; shift < 64; shift += 7) {
+    if (at == bytes.size()) return false;
+    const auto b = static_cast<unsigned char>(bytes[at++]);
+    v |= static_cast<std::uint64_t>(b & 0x7f) << shift;
+    if ((b & 0x80) == 0) return true;
+  }
+  return false;
+}
+
 inline char* put_varint_raw(char* p, std::uint64_t v) noexcept {
   while (v >= 0x80) {
     *p++ = static_cast<char>((v & 0x7f) | 0x80);
