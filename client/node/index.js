@@ -12,6 +12,7 @@ const {
 } = require('./src/interpolation');
 const { FrameStream, SyncStream, TargetPusher } = require('./src/streams');
 const { CompactDecoder, CompactFrameError } = require('./src/compact');
+const { SegmentsDecoder, SegmentsFrameError, motionAt } = require('./src/segments');
 const { DEFAULT_PROTO_ROOT } = require('./src/proto');
 const { PlaintextTokenError, isLoopbackTarget, tlsFiles } = require('./src/auth');
 
@@ -22,10 +23,11 @@ const FrameKind = Object.freeze({
   COALESCED: 'FRAME_KIND_COALESCED',
 });
 
-// SubscribeRequest.encoding values (the options also take 'proto', 'compact').
+// SubscribeRequest.encoding values (the options also take 'proto', 'compact', 'segments').
 const FrameEncoding = Object.freeze({
   PROTO: 'FRAME_ENCODING_PROTO',
   COMPACT: 'FRAME_ENCODING_COMPACT',
+  SEGMENTS: 'FRAME_ENCODING_SEGMENTS',
 });
 
 module.exports = {
@@ -44,6 +46,9 @@ module.exports = {
   FrameEncoding,
   CompactDecoder,
   CompactFrameError,
+  SegmentsDecoder,
+  SegmentsFrameError,
+  motionAt,
   // gRPC status codes by name (Status.NOT_FOUND === 5), to compare with err.code.
   Status: grpc.status,
   FrameStream,

@@ -2,23 +2,51 @@
 'use strict';
 // Prints an object's interpolated orientation at 144 Hz from 20 Hz frames.
 //
-//   node examples/interpolate.js [HOST:PORT] [ROOM] [SECONDS] [OBJECT]
+//   node examples/interpolate.js [--encoding proto|compact|segments]
+//                                [HOST:PORT] [ROOM] [SECONDS] [OBJECT]
 //
-// Defaults: 127.0.0.1:50051, a new room, 3 seconds, the first object by id.
-// Subscribes to ROOM with frameIntervalTicks 3 (20 frames a second at
-// 60 Hz), feeds every frame to an InterpolatedRoom and prints, 144 times a
-// second, the object's orientation 100 ms (two frame intervals) in the
+// Defaults: PROTO, 127.0.0.1:50051, a new room, 3 seconds, the first object
+// by id. Subscribes to ROOM with frameIntervalTicks 3 (20 frames a second
+// at 60 Hz), feeds every frame to an InterpolatedRoom and prints, 144 times
+// a second, the object's orientation 100 ms (two frame intervals) in the
 // past, slerped between the frames around that time, and the status
-// (interpolated, held). Without ROOM (or with '-'), or when it does not
+// (interpolated, held). With --encoding segments it subscribes to SEGMENTS
+// frames instead (every tick: a frame carries only motions that changed),
+// and the view evaluates each object's motion at the render time's tick,
+// two ticks (33 ms at 60 Hz) in the past; past the newest frame the motion
+// goes on ('extrapolated'). Without ROOM (or with '-'), or when it does not
 // exist, it makes the room with an object 'spinner' turning about +Y at
 // 1 rad/s, and deletes it at the end.
 
 const { RotsyncClient, Target, Status, InterpolatedRoom } = require('..');
 
-const address = process.argv[2] || '127.0.0.1:50051';
-const roomArg = process.argv[3] && process.argv[3] !== '-' ? process.argv[3] : '';
-const seconds = Number(process.argv[4] || 3);
-const objectArg = process.argv[5] || '';
+/** [--encoding value, the positional arguments]. */
+function parseArgs(argv) {
+  let encoding = 'proto';
+  const positional = [];
+  for (let i = 0; i < argv.length; i += 1) {
+    const arg = argv[i];
+    if (arg === '--encoding') {
+      encoding = argv[i + 1];
+      i += 1;
+    } else if (arg.startsWith('--encoding=')) {
+      encoding = arg.slice('--encoding='.length);
+    } else {
+      positional.push(arg);
+    }
+  }
+  if (!['proto', 'compact', 'segments'].includes(encoding)) {
+    throw new TypeError(`--encoding must be proto, compact or segments, not ${encoding}`);
+  }
+  return [encoding, positional];
+}
+
+const [encoding, args] = parseArgs(process.argv.slice(2));
+const address = args[0] || '127.0.0.1:50051';
+const roomArg = args[1] && args[1] !== '-' ? args[1] : '';
+const seconds = Number(args[2] || 3);
+const objectArg = args[3] || '';
+const segments = encoding === 'segments';
 const HZ = 144;
 const SPEED = 1; // rad/s, the spinner's
 const LEAD = 1; // rad: its target stays this far ahead, less than pi (the short way)
@@ -32,23 +60,26 @@ const sign = (v, digits) => (v < 0 ? '' : '+') + v.toFixed(digits);
 const sleep = (ms) => new Promise((resolve) => { setTimeout(resolve, Math.max(0, ms)); });
 
 async function main() {
-  if (!(seconds > 0)) throw new TypeError(`SECONDS must be a positive number, not ${process.argv[4]}`);
+  if (!(seconds > 0)) throw new TypeError(`SECONDS must be a positive number, not ${args[2]}`);
   const client = new RotsyncClient(address);
   const roomId = roomArg || `interp-${process.pid}`;
   try {
     await client.waitForReady(5000);
     let spinner = null;
+    let room;
     try {
-      await client.getRoom(roomId);
+      room = await client.getRoom(roomId);
     } catch (err) {
       if (err.code !== Status.NOT_FOUND) throw err;
-      await client.createRoom({ roomId, tickHz: 60 });
+      room = await client.createRoom({ roomId, tickHz: 60 });
       await client.createObject(roomId, { objectId: 'spinner', maxSpeedRadPerS: SPEED });
       spinner = 'spinner';
     }
 
-    const view = new InterpolatedRoom(); // receive times from localClockNs()
-    const stream = client.subscribe(roomId, { frameIntervalTicks: 3 });
+    // Receive times from localClockNs(). SEGMENTS: the tick period known
+    // from the room, so the two-tick delay holds from the first frame.
+    const view = new InterpolatedRoom(segments ? { tickPeriodNs: 1e9 / room.tickHz } : {});
+    const stream = client.subscribe(roomId, segments ? { encoding } : { encoding, frameIntervalTicks: 3 });
     let frames = 0;
     let failure = null;
     const reading = (async () => {
@@ -90,7 +121,7 @@ async function main() {
     if (failure) throw failure;
     const offset = view.clockOffsetNs;
     console.log(`${renders} renders from ${frames} frames; delay ${(view.delayNs / 1e6).toFixed(1)} ms, `
-      + `clock offset ${offset === null ? 'NaN' : (Number(offset) / 1e6).toFixed(3)} ms`);
+      + `clock offset ${offset === null ? 'NaN' : (Number(offset) / 1e6).toFixed(3)} ms; ${encoding}`);
     if (spinner) await client.deleteRoom(roomId);
   } finally {
     await client.close();

@@ -10,7 +10,7 @@ const {
 } = require('./auth');
 const { quaternion4, vector3, objectTargets } = require('./target');
 const {
-  FrameStream, SyncStream, TargetPusher, subscribeRequest, resumeDecoder,
+  FrameStream, SyncStream, TargetPusher, subscribeRequest, resumeDecoder, newDecoder,
 } = require('./streams');
 
 const DEFAULT_TIMEOUT_MS = 30000;
@@ -289,26 +289,30 @@ class RotsyncClient {
    * @param {number} [options.frameIntervalTicks] a frame only at ticks that
    *   are multiples of this (0 or 1: every tick with a change), carrying
    *   every change since the stream's previous frame; at most 240
-   * @param {'proto'|'compact'|string|number} [options.encoding] 'proto'
-   *   (default) or 'compact' (or a FrameEncoding name or number); COMPACT
-   *   frames are decoded into the same frames, plus componentBits and
-   *   maxErrorDeg
-   * @param {number} [options.maxErrorDeg] COMPACT only: the largest error,
-   *   in degrees, orientations may have (0: 0.3)
+   * @param {'proto'|'compact'|'segments'|string|number} [options.encoding]
+   *   'proto' (default), 'compact' or 'segments' (or a FrameEncoding name or
+   *   number); COMPACT and SEGMENTS frames are decoded into the same frames,
+   *   plus componentBits and maxErrorDeg (SEGMENTS: objects are those whose
+   *   motion the frame carries, each with its motion, and the stream's
+   *   SegmentsDecoder evaluates every object at any tick)
+   * @param {number} [options.maxErrorDeg] COMPACT and SEGMENTS only: the
+   *   largest error, in degrees, orientations may have (0: 0.3; SEGMENTS
+   *   below about 0.0061 sends 32-bit floats)
    * @param {number|string} [options.resumeFromTick] with resumeTickTime:
    *   the tick and serverTime of the last frame this client applied from a
    *   previous stream with the same options (stream.lastFrame, if every
    *   frame read was applied), for a COALESCED first frame (what changed
    *   since) instead of a SNAPSHOT when the server can; keep the RoomState.
-   *   A COMPACT resume also needs options.decoder
+   *   A COMPACT or SEGMENTS resume also needs options.decoder
    * @param {{seconds: number|string, nanos: number}} [options.resumeTickTime]
-   * @param {CompactDecoder} [options.decoder] COMPACT only, and required by
-   *   a COMPACT resume (a TypeError before the call without it): the
-   *   previous stream's decoder (previous.decoder), whose index table the
-   *   COALESCED first frame applies to; the new stream's decoder starts as a
-   *   copy of it, so the previous stream cannot change it afterwards. A
-   *   SNAPSHOT first frame (the server could not resume) replaces the table
-   *   anyway
+   * @param {CompactDecoder|SegmentsDecoder} [options.decoder] COMPACT (a
+   *   CompactDecoder) and SEGMENTS (a SegmentsDecoder) only, and required
+   *   by their resumes (a TypeError before the call without it): the
+   *   previous stream's decoder (previous.decoder), whose index table (and
+   *   motions) the COALESCED first frame applies to; the new stream's
+   *   decoder starts as a copy of it, so the previous stream cannot change
+   *   it afterwards. A SNAPSHOT first frame (the server could not resume)
+   *   replaces its state anyway
    * @param {number} [options.highWaterMark] frames buffered before the
    *   client stops reading (default 64)
    */
@@ -319,7 +323,7 @@ class RotsyncClient {
     const call = this._startCall((md, callOptions) => this._stub.subscribe(request, md, callOptions));
     return this._track(new FrameStream(call, {
       highWaterMark: options.highWaterMark,
-      decoder,
+      decoder: decoder || newDecoder(request.encoding),
       onDone: (stream) => this._streams.delete(stream),
     }));
   }

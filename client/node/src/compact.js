@@ -121,22 +121,31 @@ function checkBits(componentBits) {
 }
 
 /**
- * `count` smallest-three orientations from their packed bytes, each a unit
- * quaternion {x, y, z, w}. `bytes` must hold exactly
- * orientationBytes(count, componentBits) bytes.
+ * Throws unless `data` has exactly `need` bytes, the size of `count`
+ * orientations of `what` (e.g. "10-bit components"), naming the field.
  */
-function decodeOrientations(bytes, count, componentBits) {
-  checkBits(componentBits);
-  const data = bytesOf(bytes, 'orientations');
-  const need = orientationBytes(count, componentBits);
+function checkLength(data, need, count, what, name) {
   if (data.length < need) {
-    throw new CompactFrameError(`orientations: ${data.length} bytes, too short for ${count} `
-      + `orientations of ${componentBits}-bit components (${need} bytes)`);
+    throw new CompactFrameError(`${name}: ${data.length} bytes, too short for ${count} `
+      + `orientations of ${what} (${need} bytes)`);
   }
   if (data.length > need) {
-    throw new CompactFrameError(`orientations: ${data.length} bytes, ${data.length - need} more `
-      + `than ${count} orientations of ${componentBits}-bit components take (${need} bytes)`);
+    throw new CompactFrameError(`${name}: ${data.length} bytes, ${data.length - need} more `
+      + `than ${count} orientations of ${what} take (${need} bytes)`);
   }
+}
+
+/**
+ * `count` smallest-three orientations from their packed bytes (the field
+ * `name`), each a unit quaternion {x, y, z, w}. `bytes` must hold exactly
+ * orientationBytes(count, componentBits) bytes; that is checked before
+ * anything is decoded, so `count` may come from an unchecked index list.
+ */
+function decodeOrientations(bytes, count, componentBits, name = 'orientations') {
+  checkBits(componentBits);
+  const data = bytesOf(bytes, name);
+  checkLength(data, orientationBytes(count, componentBits), count,
+    `${componentBits}-bit components`, name);
   const mask = 2 ** componentBits - 1;
   const scale = 2 / mask;
   // A bit accumulator: at most 16 + 7 bits are held at once.
@@ -172,6 +181,66 @@ function decodeOrientations(bytes, count, componentBits) {
     out[j] = { x: q[0] / norm, y: q[1] / norm, z: q[2] / norm, w: q[3] / norm };
   }
   return out;
+}
+
+/**
+ * The index table a frame leads to, checked but not yet applied (shared by
+ * the COMPACT and SEGMENTS decoders): `table` (the one held; none for a
+ * SNAPSHOT) less the indexes of `removedRuns` it holds, plus
+ * `indexEntries` (the frame's CompactIndexEntry list). The constructor
+ * checks the entries (an index given twice, an empty id); idOf() an index
+ * the frame names; commit() makes the result the table, without copying
+ * the held one. Until commit() nothing is changed, so a frame that fails
+ * leaves the table as it was.
+ */
+class TableUpdate {
+  constructor(table, snapshot, removedRuns, indexEntries) {
+    this.base = snapshot ? new Map() : table;
+    this.gone = []; // indexes of base the frame removes, in order
+    for (const { first, count: n } of removedRuns) {
+      if (n <= this.base.size) {
+        for (let i = first; i < first + n; i += 1) if (this.base.has(i)) this.gone.push(i);
+      } else { // a long run: look the table up instead of the run
+        const inRun = [...this.base.keys()].filter((i) => i >= first && i < first + n);
+        this.gone.push(...inRun.sort((a, b) => a - b));
+      }
+    }
+    this.goneSet = new Set(this.gone);
+    this.entries = new Map(); // index -> object id
+    for (const e of indexEntries || []) {
+      const index = Number(e.index);
+      if (this.entries.has(index)) throw new CompactFrameError(`indexEntries: index ${index} is given twice`);
+      if (!e.objectId) throw new CompactFrameError(`indexEntries: index ${index} has an empty objectId`);
+      this.entries.set(index, e.objectId);
+    }
+  }
+
+  /** The object id of index i after the frame; throws, naming `field`, for one without an entry. */
+  idOf(i, field) {
+    let objectId = this.entries.get(i);
+    if (objectId === undefined && !this.goneSet.has(i)) objectId = this.base.get(i);
+    if (objectId === undefined) {
+      throw new CompactFrameError(`${field}: index ${i} has no index table entry`);
+    }
+    return objectId;
+  }
+
+  /** The object id the held table gives index i, unless the frame removes i (else undefined). */
+  kept(i) {
+    return this.goneSet.has(i) ? undefined : this.base.get(i);
+  }
+
+  /** The ids of the removed indexes, in index order. */
+  removedIds() {
+    return this.gone.map((i) => this.base.get(i));
+  }
+
+  /** Applies the update; returns the table after the frame (the held Map, changed, unless a SNAPSHOT). */
+  commit() {
+    for (const i of this.gone) this.base.delete(i);
+    for (const [i, objectId] of this.entries) this.base.set(i, objectId);
+    return this.base;
+  }
 }
 
 /**
@@ -226,6 +295,9 @@ class CompactDecoder {
   decode(frame) {
     const c = frame.compact;
     if (c === undefined || c === null) {
+      if (frame.segments) {
+        throw new CompactFrameError('a SEGMENTS frame (segments set): decode it with a SegmentsDecoder');
+      }
       if (frame.kind === SNAPSHOT) this.reset(); // a PROTO snapshot: no index table
       return frame;
     }
@@ -248,36 +320,14 @@ class CompactDecoder {
     const orientations = decodeOrientations(c.orientations, count, componentBits);
 
     // Everything is checked before the table changes (so a frame that
-    // fails leaves it as it was), without copying it: the table after the
-    // frame is `base` less `gone`, plus `entries`.
-    const base = frame.kind === SNAPSHOT ? new Map() : this._ids;
-    const gone = []; // indexes of base the frame removes, in order
-    for (const { first, count: n } of removedRuns) {
-      if (n <= base.size) {
-        for (let i = first; i < first + n; i += 1) if (base.has(i)) gone.push(i);
-      } else { // a long run: look the table up instead of the run
-        const inRun = [...base.keys()].filter((i) => i >= first && i < first + n);
-        gone.push(...inRun.sort((a, b) => a - b));
-      }
-    }
-    const entries = new Map();
-    for (const e of c.indexEntries || []) {
-      const index = Number(e.index);
-      if (entries.has(index)) throw new CompactFrameError(`indexEntries: index ${index} is given twice`);
-      if (!e.objectId) throw new CompactFrameError(`indexEntries: index ${index} has an empty objectId`);
-      entries.set(index, e.objectId);
-    }
-    const goneSet = new Set(gone);
+    // fails leaves it as it was).
+    const update = new TableUpdate(this._ids, frame.kind === SNAPSHOT, removedRuns, c.indexEntries);
     const objects = [];
     const carried = new Set();
     let k = 0;
     for (const { first, count: n } of changedRuns) {
       for (let i = first; i < first + n; i += 1) {
-        let objectId = entries.get(i);
-        if (objectId === undefined && !goneSet.has(i)) objectId = base.get(i);
-        if (objectId === undefined) {
-          throw new CompactFrameError(`changed: index ${i} has no index table entry`);
-        }
+        const objectId = update.idOf(i, 'changed');
         if (carried.has(objectId)) {
           throw new CompactFrameError(`changed: object ${JSON.stringify(objectId)} (index ${i}) `
             + 'is listed under two indexes');
@@ -287,10 +337,8 @@ class CompactDecoder {
         k += 1;
       }
     }
-    const removed = gone.map((i) => base.get(i));
-    if (base !== this._ids) this._ids = base;
-    for (const i of gone) this._ids.delete(i);
-    for (const [i, objectId] of entries) this._ids.set(i, objectId);
+    const removed = update.removedIds();
+    this._ids = update.commit();
     this.componentBits = componentBits;
     this.maxErrorDeg = maxErrorDeg;
     return {
@@ -302,6 +350,10 @@ class CompactDecoder {
 module.exports = {
   CompactDecoder,
   CompactFrameError,
+  TableUpdate,
+  bytesOf,
+  readVarint,
+  checkLength,
   indexRuns,
   decodeIndexList,
   decodeOrientations,

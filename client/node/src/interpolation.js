@@ -1,7 +1,8 @@
 'use strict';
 // InterpolatedRoom: a stream's objects shown a little in the past, by slerp
 // between the frames around the render time (the Source engine's "render
-// 100 ms behind, interpolate between snapshots").
+// 100 ms behind, interpolate between snapshots"); with SEGMENTS frames, by
+// evaluating each object's motion at the render time's (fractional) tick.
 //
 // Times are nanoseconds. Absolute times (server times since the Unix
 // epoch, local clock readings) are BigInts, since a Number holds epoch
@@ -14,15 +15,27 @@
 // read the clock.
 
 const { performance } = require('node:perf_hooks');
+const { motionAt } = require('./segments');
 
 const SNAPSHOT = 'FRAME_KIND_SNAPSHOT';
 const DELTA = 'FRAME_KIND_DELTA';
+const SEGMENTS = 'FRAME_ENCODING_SEGMENTS';
+// The default delay of a SEGMENTS stream, in ticks. A motion is exact at
+// every tick from the frame that carries it on, so nothing needs a frame
+// on each side of the render time (PROTO's two frame intervals); the delay
+// only has to cover how much later than the least-delayed frame (the
+// clock offset) a change may arrive: its frame leaves the server after its
+// tick's scheduled time, and network jitter adds to that. Two ticks let a
+// frame come up to about two tick periods later than the quickest one and
+// still be applied before the render time reaches its tick, so the view
+// neither jumps nor waits (at 60 Hz, 33 ms behind instead of 100).
+const SEGMENTS_DELAY_TICKS = 2;
 
 /** The status of a sample, for the call and for each object. */
 const InterpolationStatus = Object.freeze({
   INTERPOLATED: 'interpolated', // between two samples (or a known hold)
   HELD: 'held', // no sample that far: the nearest one, unchanged
-  EXTRAPOLATED: 'extrapolated', // past the newest frame, continuing the last step
+  EXTRAPOLATED: 'extrapolated', // past the newest frame, continuing the last step (SEGMENTS: the motion)
 });
 const { INTERPOLATED, HELD, EXTRAPOLATED } = InterpolationStatus;
 
@@ -174,6 +187,61 @@ class Track {
   }
 }
 
+const negatedQuat = (q) => Object.freeze({ x: -q.x, y: -q.y, z: -q.z, w: -q.w });
+
+/** The same motion with every orientation negated (the same rotations). */
+function negatedMotion(m) {
+  if (m.type === 'rest') return Object.freeze({ ...m, orientation: negatedQuat(m.orientation) });
+  return Object.freeze({ ...m, start: negatedQuat(m.start), target: negatedQuat(m.target) });
+}
+
+/**
+ * One object's motions from SEGMENTS frames: each applies from its tick
+ * (a turn from its origin, where it equals the orientation the motion
+ * before it had there; a rest from the frame's tick), so a change that
+ * arrives after the render time passed its start still shows the old
+ * motion before it. `first` is the tick of the frame the object first came
+ * in (since the last SNAPSHOT).
+ */
+class MotionTrack {
+  constructor(tick, motion) {
+    this.first = tick;
+    this.froms = [];
+    this.motions = [];
+    this.add(tick, motion, -Infinity, Infinity);
+  }
+
+  /**
+   * A motion carried by the frame of `tick`: it replaces those that apply
+   * from its start on, its sign aligned with the one before it there (so
+   * that the track is sign-continuous: smallest-three sends every
+   * orientation with its largest component positive).
+   */
+  add(tick, motion, boundaryTick, limit) {
+    const from = motion.type === 'turn' ? motion.origin : tick;
+    while (this.froms.length > 0 && this.froms[this.froms.length - 1] >= from) {
+      this.froms.pop();
+      this.motions.pop();
+    }
+    const before = this.motions[this.motions.length - 1];
+    this.froms.push(from);
+    this.motions.push(before !== undefined && dot(motionAt(before, from), motionAt(motion, from)) < 0
+      ? negatedMotion(motion) : motion);
+    // Keep one motion at or before the boundary: it applies until the next.
+    const drop = Math.max(this.froms.length - limit, lastAtOrBefore(this.froms, boundaryTick));
+    if (drop > 0) {
+      this.froms.splice(0, drop);
+      this.motions.splice(0, drop);
+    }
+  }
+
+  at(tick, newestTick) {
+    if (tick < this.first) return [motionAt(this.motions[0], this.first), HELD];
+    const i = Math.max(0, lastAtOrBefore(this.froms, tick));
+    return [motionAt(this.motions[i], tick), tick <= newestTick ? INTERPOLATED : EXTRAPOLATED];
+  }
+}
+
 /**
  * A stream's objects as interpolated orientations at a render time.
  *
@@ -205,6 +273,18 @@ class Track {
  * serverTime over the last `offsetWindow` frames (the least-delayed frame:
  * network jitter only adds to it); setClockOffset() overrides it. The
  * render time in server time is renderLocalNs - offset - delay.
+ *
+ * SEGMENTS frames (encoding 'FRAME_ENCODING_SEGMENTS', whose objects carry
+ * their motion): instead of slerping between frames, each object's motion
+ * is evaluated exactly at the render tick, the render time mapped to a
+ * fractional tick from the frames' serverTime and tick (the newest frame's
+ * tick plus the server time since it over the tick period: tickPeriodNs,
+ * or measured from two frames of different ticks since the last
+ * SNAPSHOT). A motion applies from its tick (a turn from its origin, a
+ * rest from its frame's tick), so a change that arrives late still shows
+ * the motion before it until then. The default delay is two tick periods
+ * (see SEGMENTS_DELAY_TICKS); maxExtrapolationNs does not apply (a motion
+ * is the server's own closed form, not a guess from the last step).
  */
 class InterpolatedRoom {
   /**
@@ -220,13 +300,15 @@ class InterpolatedRoom {
    * @param {number|null} [options.frameIntervalNs] the server time between
    *   frames, if known (tick period times frameIntervalTicks); default
    *   estimated.
+   * @param {number|null} [options.tickPeriodNs] SEGMENTS: the room's tick
+   *   period (1e9 / tickHz), if known; default measured from the frames.
    * @param {number} [options.history] frames of samples kept (default 32).
    * @param {number} [options.offsetWindow] frames the offset's minimum is over (default 64).
    * @param {() => bigint|number} [options.clock] local time in ns (default localClockNs).
    */
   constructor({
-    delayNs = null, maxExtrapolationNs = 0, frameIntervalNs = null, history = 32,
-    offsetWindow = 64, clock = localClockNs,
+    delayNs = null, maxExtrapolationNs = 0, frameIntervalNs = null, tickPeriodNs = null,
+    history = 32, offsetWindow = 64, clock = localClockNs,
   } = {}) {
     // Whole nanoseconds, so that the render time in server time is exact.
     const whole = (n) => (n === null ? null : Math.round(n));
@@ -234,6 +316,8 @@ class InterpolatedRoom {
     this._maxExtrapolation = duration(maxExtrapolationNs, 'maxExtrapolationNs');
     this._fixedInterval = whole(duration(frameIntervalNs, 'frameIntervalNs',
       { nullable: true, positive: true }));
+    this._fixedTickPeriod = duration(tickPeriodNs, 'tickPeriodNs', { nullable: true, positive: true });
+    this._measuredTickPeriod = null;
     if (!Number.isInteger(history) || history < 2) {
       throw new RangeError(`history must be at least 2 frames, not ${history}`);
     }
@@ -251,10 +335,17 @@ class InterpolatedRoom {
     this.clear();
   }
 
-  /** Forgets the objects and frames (for a new stream); keeps the offset's and interval's measurements. */
+  /**
+   * Forgets the objects and frames (for a new stream); keeps the offset's,
+   * interval's and tick period's measurements.
+   */
   clear() {
-    this._tracks = new Map();
+    this._tracks = new Map(); // object id -> Track (PROTO, COMPACT frames)
+    this._motionTracks = new Map(); // object id -> MotionTrack (SEGMENTS frames)
+    this._segments = false; // a SEGMENTS frame came since the last SNAPSHOT
     this._frameTimes = []; // since the last SNAPSHOT, at most `history`
+    this._frameTicks = []; // their ticks (Numbers)
+    this._tickAnchor = null; // the first frame since the last SNAPSHOT: {tick, ns}
     this._tick = 0;
     this._newestNs = null;
   }
@@ -294,12 +385,33 @@ class InterpolatedRoom {
         && t - previous > GAP_INTERVALS * interval) {
       hold = t - interval; // idle until the frame slot before this one
     }
+    const tick = Number(frame.tick);
+    if (frame.encoding === SEGMENTS) this._segments = true;
+    if (this._tickAnchor === null) {
+      this._tickAnchor = { tick, ns };
+    } else if (tick > this._tickAnchor.tick) {
+      this._measuredTickPeriod = Number(ns - this._tickAnchor.ns) / (tick - this._tickAnchor.tick);
+    }
     this._frameTimes.push(t);
-    if (this._frameTimes.length > this._history) this._frameTimes.shift();
+    this._frameTicks.push(tick);
+    if (this._frameTimes.length > this._history) {
+      this._frameTimes.shift();
+      this._frameTicks.shift();
+    }
     const boundary = this._frameTimes[0];
+    const boundaryTick = this._frameTicks[0];
     const limit = 2 * this._history + 1;
-    for (const objectId of removed) this._tracks.delete(objectId);
+    for (const objectId of removed) {
+      this._tracks.delete(objectId);
+      this._motionTracks.delete(objectId);
+    }
     for (const o of objects) {
+      if (o.motion) {
+        const track = this._motionTracks.get(o.objectId);
+        if (track === undefined) this._motionTracks.set(o.objectId, new MotionTrack(tick, o.motion));
+        else track.add(tick, o.motion, boundaryTick, limit);
+        continue;
+      }
       const q = normalized(o.orientation);
       const track = this._tracks.get(o.objectId);
       if (track === undefined) this._tracks.set(o.objectId, new Track(t, q));
@@ -339,11 +451,30 @@ class InterpolatedRoom {
   }
 
   /**
+   * The room's tick period (Number ns): the one given, else the server
+   * time over the ticks between the first frame since the last SNAPSHOT
+   * and the newest (or an earlier stream's measure); null before that.
+   */
+  get tickPeriodNs() {
+    return this._fixedTickPeriod ?? this._measuredTickPeriod;
+  }
+
+  /** Whether the stream's frames are SEGMENTS frames (motions evaluated per tick). */
+  get segments() {
+    return this._segments;
+  }
+
+  /**
    * How far behind the server sample() renders (Number ns): the one given,
-   * else two frame intervals (0 while the interval is unknown).
+   * else two frame intervals (0 while the interval is unknown); for a
+   * SEGMENTS stream, two tick periods (0 while the period is unknown).
    */
   get delayNs() {
     if (this._fixedDelay !== null) return this._fixedDelay;
+    if (this._segments) {
+      const period = this.tickPeriodNs;
+      return period === null ? 0 : Math.round(SEGMENTS_DELAY_TICKS * period);
+    }
     const interval = this.frameIntervalNs;
     return interval === null ? 0 : 2 * interval;
   }
@@ -359,11 +490,11 @@ class InterpolatedRoom {
   }
 
   has(objectId) {
-    return this._tracks.has(objectId);
+    return this._tracks.has(objectId) || this._motionTracks.has(objectId);
   }
 
   get size() {
-    return this._tracks.size;
+    return this._tracks.size + this._motionTracks.size;
   }
 
   /**
@@ -376,12 +507,27 @@ class InterpolatedRoom {
    * extrapolation; EXTRAPOLATED past the newest with maxExtrapolationNs >
    * 0; else INTERPOLATED); orientations a Map from object id to {x, y, z,
    * w}; statuses a Map from object id to its own status (HELD also for one
-   * created after the render time, shown as it first appeared).
+   * created after the render time, shown as it first appeared); renderTick
+   * the render time as a fractional tick (null while the tick period is
+   * unknown).
+   *
+   * With SEGMENTS frames each object is its motion at renderTick, and the
+   * statuses say: INTERPOLATED at or before the newest frame's tick (the
+   * motion the stream holds for that tick, exact up to the frame's
+   * maxErrorDeg); EXTRAPOLATED past it (the motion continued beyond what
+   * the stream has confirmed: still exact unless a change is on its way;
+   * between the heartbeats of a quiet stream, which sends nothing while
+   * motions stay the same, this is the usual case); HELD before the oldest
+   * kept frame (status; an object: before the frame it first came in,
+   * shown as it was there), before any frame, and everywhere (at the newest
+   * frame's tick) while the tick period is still unknown.
    */
   sample(renderLocalNs) {
     const offset = this.clockOffsetNs;
     if (offset === null) {
-      return { renderServerNs: null, status: HELD, orientations: new Map(), statuses: new Map() };
+      return {
+        renderServerNs: null, status: HELD, orientations: new Map(), statuses: new Map(), renderTick: null,
+      };
     }
     const local = toNs(renderLocalNs === undefined || renderLocalNs === null ? this._clock() : renderLocalNs,
       'renderLocalNs');
@@ -403,18 +549,40 @@ class InterpolatedRoom {
     const renderServerNs = ns - BigInt(delay);
     const orientations = new Map();
     const statuses = new Map();
-    if (this._newestNs === null) return { renderServerNs, status: HELD, orientations, statuses };
+    if (this._newestNs === null) {
+      return {
+        renderServerNs, status: HELD, orientations, statuses, renderTick: null,
+      };
+    }
     const t = Number(ns - this._base) - delay;
     const newest = Number(this._newestNs - this._base);
+    const period = this.tickPeriodNs;
+    const newestTick = this._frameTicks[this._frameTicks.length - 1];
+    const renderTick = period === null ? null
+      : newestTick + Number(renderServerNs - this._newestNs) / period;
     let status = INTERPOLATED;
-    if (t < this._frameTimes[0]) status = HELD;
-    else if (t > newest) status = this._maxExtrapolation > 0 ? EXTRAPOLATED : HELD;
+    if (this._segments) {
+      if (renderTick === null || renderTick < this._frameTicks[0]) status = HELD;
+      else if (renderTick > newestTick) status = EXTRAPOLATED;
+    } else if (t < this._frameTimes[0]) {
+      status = HELD;
+    } else if (t > newest) {
+      status = this._maxExtrapolation > 0 ? EXTRAPOLATED : HELD;
+    }
     for (const [objectId, track] of this._tracks) {
       const [q, s] = track.at(t, newest, this._maxExtrapolation);
       orientations.set(objectId, q);
       statuses.set(objectId, s);
     }
-    return { renderServerNs, status, orientations, statuses };
+    for (const [objectId, track] of this._motionTracks) {
+      const [q, s] = renderTick === null ? [track.at(newestTick, newestTick)[0], HELD]
+        : track.at(renderTick, newestTick);
+      orientations.set(objectId, q);
+      statuses.set(objectId, s);
+    }
+    return {
+      renderServerNs, status, orientations, statuses, renderTick,
+    };
   }
 }
 

@@ -5,16 +5,18 @@
 // not); that event, not 'error', is what these classes wait for, so an
 // ended call never leaves a rejected promise that nobody awaits.
 //
-// COMPACT frames are decoded as they are handed out (next(), `for await`),
-// by the stream's CompactDecoder, so its index table is always that of the
-// last frame read, and a malformed frame fails the read it would have been
-// handed out by.
+// COMPACT and SEGMENTS frames are decoded as they are handed out (next(),
+// `for await`), by the stream's decoder (a CompactDecoder or a
+// SegmentsDecoder, by the subscription's encoding), so its state is always
+// that of the last frame read, and a malformed frame fails the read it
+// would have been handed out by.
 
 const grpc = require('@grpc/grpc-js');
 const { RotsyncError, toRotsyncError } = require('./errors');
 const { objectTargets } = require('./target');
 const { checkToken, isThenable } = require('./auth');
 const { CompactDecoder } = require('./compact');
+const { SegmentsDecoder } = require('./segments');
 
 const DEFAULT_HIGH_WATER_MARK = 64;
 
@@ -22,10 +24,17 @@ const ENCODINGS = new Map([
   ['unspecified', 'FRAME_ENCODING_UNSPECIFIED'],
   ['proto', 'FRAME_ENCODING_PROTO'],
   ['compact', 'FRAME_ENCODING_COMPACT'],
+  ['segments', 'FRAME_ENCODING_SEGMENTS'],
 ]);
-const ENCODING_NUMBERS = ['FRAME_ENCODING_UNSPECIFIED', 'FRAME_ENCODING_PROTO', 'FRAME_ENCODING_COMPACT'];
+const ENCODING_NUMBERS = ['FRAME_ENCODING_UNSPECIFIED', 'FRAME_ENCODING_PROTO', 'FRAME_ENCODING_COMPACT',
+  'FRAME_ENCODING_SEGMENTS'];
+// The decoder each encoding's frames need (PROTO's pass through either).
+const DECODERS = new Map([
+  ['FRAME_ENCODING_COMPACT', CompactDecoder],
+  ['FRAME_ENCODING_SEGMENTS', SegmentsDecoder],
+]);
 
-/** FrameEncoding's name from 'proto', 'compact' (any case), its enum name or number; default unspecified. */
+/** FrameEncoding's name from 'proto', 'compact', 'segments' (any case), its enum name or number; default unspecified. */
 function frameEncoding(value) {
   if (value === undefined || value === null) return 'FRAME_ENCODING_UNSPECIFIED';
   if (typeof value === 'string') {
@@ -34,8 +43,13 @@ function frameEncoding(value) {
   } else if (Number.isInteger(value) && ENCODING_NUMBERS[value]) {
     return ENCODING_NUMBERS[value];
   }
-  throw new TypeError("encoding must be 'proto' or 'compact' (or a FrameEncoding), not "
+  throw new TypeError("encoding must be 'proto', 'compact' or 'segments' (or a FrameEncoding), not "
     + `${JSON.stringify(value)}`);
+}
+
+/** A new decoder for a stream of `encoding` (a FrameEncoding name): a SegmentsDecoder for SEGMENTS, else a CompactDecoder. */
+function newDecoder(encoding) {
+  return encoding === 'FRAME_ENCODING_SEGMENTS' ? new SegmentsDecoder() : new CompactDecoder();
 }
 
 /**
@@ -62,28 +76,36 @@ function subscribeRequest(roomId, {
 }
 
 /**
- * The CompactDecoder a stream of `request` (a subscribeRequest()) starts
- * with: a copy of `decoder` (the previous stream's, for a COMPACT resume),
- * or undefined for a new one. Throws a TypeError for a COMPACT resume
- * without a decoder (its first frame, COALESCED, is only decodable with the
- * previous stream's index table), for a decoder with another encoding than
- * COMPACT, and for one that is not a CompactDecoder.
+ * The decoder a stream of `request` (a subscribeRequest()) starts with: a
+ * copy of `decoder` (the previous stream's, for a COMPACT or SEGMENTS
+ * resume), or undefined for a new one. Throws a TypeError for a COMPACT or
+ * SEGMENTS resume without a decoder (its first frame, COALESCED, is only
+ * decodable with the previous stream's index table, and for SEGMENTS its
+ * motions), for a decoder with PROTO, and for one of the wrong kind (a
+ * COMPACT stream takes a CompactDecoder, a SEGMENTS one a SegmentsDecoder).
  */
 function resumeDecoder(request, decoder) {
-  const compact = request.encoding === 'FRAME_ENCODING_COMPACT';
+  const Kind = DECODERS.get(request.encoding);
+  const name = request.encoding.replace(/^FRAME_ENCODING_/, '');
   if (decoder === undefined || decoder === null) {
     const tick = request.resumeFromTick;
-    if (compact && tick !== undefined && tick !== null && String(tick) !== '0') {
-      throw new TypeError('a COMPACT resume (resumeFromTick) needs the decoder option: the '
-        + "previous stream's decoder (its index table at that tick), e.g. "
+    if (Kind && tick !== undefined && tick !== null && String(tick) !== '0') {
+      throw new TypeError(`a ${name} resume (resumeFromTick) needs the decoder option: the `
+        + "previous stream's decoder (its state at that tick), e.g. "
         + '{ decoder: previous.decoder }');
     }
     return undefined;
   }
-  if (!(decoder instanceof CompactDecoder)) {
-    throw new TypeError("decoder must be a CompactDecoder (a stream's .decoder)");
+  if (!(decoder instanceof CompactDecoder || decoder instanceof SegmentsDecoder)) {
+    throw new TypeError("decoder must be a CompactDecoder or a SegmentsDecoder (a stream's .decoder)");
   }
-  if (!compact) throw new TypeError("the decoder option is for COMPACT streams (encoding: 'compact') only");
+  if (!Kind) {
+    throw new TypeError("the decoder option is for COMPACT and SEGMENTS streams (encoding: 'compact' "
+      + "or 'segments') only");
+  }
+  if (!(decoder instanceof Kind)) {
+    throw new TypeError(`a ${name} stream's decoder must be a ${Kind.name}, not a ${decoder.constructor.name}`);
+  }
   return decoder.copy();
 }
 
@@ -98,15 +120,20 @@ function statusError(status) {
  * The frames of a Subscribe or Sync call, as an async iterator. Breaking out
  * of `for await` (or calling cancel()) cancels the call; a call the server
  * ends with an error makes the next read reject with a RotsyncError, after
- * every frame that arrived before it. A COMPACT frame that cannot be
- * decoded makes its read reject with a CompactFrameError and cancels the
- * call (later reads are done).
+ * every frame that arrived before it. A COMPACT or SEGMENTS frame that
+ * cannot be decoded makes its read reject with a CompactFrameError (for
+ * SEGMENTS, its subclass SegmentsFrameError) and cancels the call (later
+ * reads are done).
  *
  * `decoder` is the stream's CompactDecoder (its index table, and the
- * precision of its last COMPACT frame); `lastFrame` the last frame read,
- * whose tick and serverTime a new stream may resume from (a COMPACT one
- * with {decoder: this.decoder}). The `decoder` option is the decoder to
- * start with (a resumed COMPACT stream's: the copy resumeDecoder() made).
+ * precision of its last COMPACT frame), or for a SEGMENTS stream its
+ * SegmentsDecoder (table and motions: orientationsAt(tick) evaluates every
+ * object at any tick); `lastFrame` the last frame read, whose tick and
+ * serverTime a new stream may resume from (a COMPACT or SEGMENTS one with
+ * {decoder: this.decoder}). The `decoder` option is the decoder to start
+ * with (a resumed stream's: the copy resumeDecoder() made; the client
+ * passes a new SegmentsDecoder for a SEGMENTS stream); default a new
+ * CompactDecoder.
  */
 class FrameStream {
   constructor(call, { highWaterMark = DEFAULT_HIGH_WATER_MARK, onDone, decoder } = {}) {
@@ -384,7 +411,8 @@ class SyncStream extends FrameStream {
    * Sends the subscription: roomId and the options of
    * RotsyncClient.subscribe ({objectIds, eulerSequence, frameIntervalTicks,
    * encoding, maxErrorDeg, resumeFromTick, resumeTickTime, decoder}); with
-   * decoder, the stream's decoder becomes a copy of it.
+   * decoder, the stream's decoder becomes a copy of it, else a new one for
+   * the encoding (a SegmentsDecoder for SEGMENTS).
    */
   subscribe(roomId, options = {}) {
     let request;
@@ -395,7 +423,7 @@ class SyncStream extends FrameStream {
     } catch (err) {
       return Promise.reject(err);
     }
-    if (decoder) this.decoder = decoder;
+    this.decoder = decoder || newDecoder(request.encoding);
     return this._writes.write({ subscribe: request });
   }
 
@@ -424,5 +452,5 @@ class SyncStream extends FrameStream {
 
 module.exports = {
   FrameStream, SyncStream, TargetPusher, DEFAULT_HIGH_WATER_MARK, subscribeRequest, frameEncoding,
-  resumeDecoder,
+  resumeDecoder, newDecoder,
 };

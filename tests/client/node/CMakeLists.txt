@@ -16,7 +16,7 @@ if(TARGET rotsyncd)
   endif()
 
   foreach(_name rooms targets streams errors health example room_state auth tls mint_token
-                compact_streams)
+                compact_streams segments_streams)
     add_test(NAME client_node_${_name}
       COMMAND ${ROTSYNC_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/${_name}.test.js
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
@@ -26,12 +26,14 @@ if(TARGET rotsyncd)
       ENVIRONMENT "ROTSYNCD=$<TARGET_FILE:rotsyncd>;ROTSYNC_CLI=$<TARGET_FILE:rotsync>")
   endforeach()
 
-  # No server (label "unit"): the COMPACT decoder against frames a test-side
-  # encoder builds from the proto's spec, the golden frames of the server's
-  # C++ encoder (tests/data/wire/compact_frames.json; fails, not skips,
-  # while that file is missing), and InterpolatedRoom (slerp against the
-  # closed form, 144 Hz renders from 20 Hz frames, holds, the clock offset).
-  foreach(_name compact compact_golden interpolation)
+  # No server (label "unit"): the COMPACT and SEGMENTS decoders against
+  # frames test-side encoders build from the proto's spec, the golden frames
+  # of the server's C++ encoders (tests/data/wire/compact_frames.json and
+  # segments_frames.json; each fails, not skips, while its file is missing),
+  # and InterpolatedRoom (slerp against the closed form, 144 Hz renders from
+  # 20 Hz frames, holds, the clock offset; SEGMENTS motions at the render
+  # tick, in segments.test.js).
+  foreach(_name compact compact_golden segments segments_golden interpolation)
     add_test(NAME client_node_${_name}
       COMMAND ${ROTSYNC_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/${_name}.test.js
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

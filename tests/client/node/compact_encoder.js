@@ -76,7 +76,7 @@ function orientations(quats, bits) {
 
 /**
  * The rotation angle between two orientations in degrees (q and -q alike):
- * 2 acos(|a . b|), computed as 2 atan2(|a - s b|, |a + s b|) (s the dot's
+ * 2 acos(|a . b|), computed as 4 atan2(|a - s b|, |a + s b|) (s the dot's
  * sign), exact near 0 too.
  */
 function angleDeg(qa, qb) {
@@ -89,7 +89,9 @@ function angleDeg(qa, qb) {
   const s = a.reduce((t, c, i) => t + c * b[i], 0) >= 0 ? 1 : -1;
   const d = Math.hypot(...a.map((c, i) => c - s * b[i]));
   const e = Math.hypot(...a.map((c, i) => c + s * b[i]));
-  return (2 * Math.atan2(d, e) * 180) / Math.PI;
+  // atan2(|a - s b|, |a + s b|) is half the 4D angle between a and s b,
+  // and the 4D angle is half the rotation angle.
+  return (4 * Math.atan2(d, e) * 180) / Math.PI;
 }
 
 /** A deterministic generator of numbers in [0, 1) (mulberry32). */

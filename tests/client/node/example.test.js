@@ -1,7 +1,8 @@
 'use strict';
-// The README's example script, client/node/examples/demo.js, run as a user
-// would against a real rotsyncd: it must finish, print frames and see both
-// objects arrive.
+// The README's example scripts run as a user would against a real rotsyncd:
+// client/node/examples/demo.js must finish, print frames and see both
+// objects arrive; examples/interpolate.js must print its renders, with
+// PROTO frames and with --encoding segments.
 
 const assert = require('node:assert/strict');
 const { execFile } = require('node:child_process');
@@ -47,5 +48,22 @@ it('examples/interpolate.js prints 144 Hz renders from 20 Hz frames', async () =
   assert.ok(summary, stdout);
   assert.ok(Number(summary[2]) < renders.length / 3, stdout);
   // The example deletes the room it made.
+  assert.deepEqual((await ctx.client.listRoomsPage()).rooms, []);
+});
+
+it('examples/interpolate.js --encoding segments evaluates motions two ticks behind', async () => {
+  const { code, stdout, stderr } = await new Promise((resolve) => {
+    execFile(process.execPath, [INTERPOLATE, '--encoding', 'segments', ctx.server.address, '-', '1'],
+      { timeout: 3 * WAIT_MS },
+      (err, out, errOut) => resolve({ code: err ? err.code : 0, stdout: out, stderr: errOut }));
+  });
+  assert.equal(code, 0, `interpolate.js failed\n${stdout}\n${stderr}`);
+  const lines = stdout.trim().split('\n');
+  const renders = lines.filter((l) => / s {2}(interpolated|extrapolated|held) +spinner {2}yaw +[-+]\d+\.\d+ deg/.test(l));
+  // Evaluated from the motion (interpolated at or before the newest frame's
+  // tick, extrapolated past it), on a loaded machine fewer than 144.
+  assert.ok(renders.filter((l) => /interpolated|extrapolated/.test(l)).length >= 40, stdout);
+  // Two ticks at 60 Hz.
+  assert.match(lines[lines.length - 1], /^\d+ renders from \d+ frames; delay 33\.3 ms, .*; segments$/, stdout);
   assert.deepEqual((await ctx.client.listRoomsPage()).rooms, []);
 });
