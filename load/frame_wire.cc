@@ -1,5 +1,7 @@
 #include "load/frame_wire.h"
 
+#include "rotsync/v1/rotsync.pb.h"
+
 #include <cstring>
 #include <string>
 
@@ -264,10 +266,14 @@ class PieceCursor {
 void FrameReader::reset(Depth depth) {
   depth_ = depth;
   compact_.present = false;
+  compact_.segments = false;
   compact_.component_bits = 0;
   compact_.removed = compact_.changed = compact_.orientations = {};
+  compact_.rested = compact_.rest_orientations = compact_.turning = compact_.turns =
+      compact_.turn_orientations = {};
   compact_.entries.clear();
   compact_removed_ = compact_changed_ = 0;
+  segments_rested_ = segments_turning_ = 0;
   object_count_ = 0;
   tick_ = 0;
   seconds_ = 0;
@@ -310,12 +316,16 @@ bool FrameReader::count_pieces(const Piece* pieces, std::size_t n) {
           ++(field == 5 ? object_count_ : removed_);
           if (!c.skip(v)) return false;
         }
-      } else if (field == 7 && type == kLen) {
-        // COMPACT: the lengths of its index lists. The message is small (a
-        // few bytes an object), so it is read whole.
+      } else if ((field == v1::Frame::kCompactFieldNumber ||
+                  field == v1::Frame::kSegmentsFieldNumber) &&
+                 type == kLen) {
+        // COMPACT and SEGMENTS: the lengths of their index lists. The
+        // message is small (a few bytes an object), so it is read whole.
         if (!c.len(v) || !c.copy(v, scratch)) return false;
         const auto* b = reinterpret_cast<const std::uint8_t*>(scratch.data());
-        if (!parse_compact(b, b + scratch.size())) return false;
+        if (!parse_compact(b, b + scratch.size(), field == v1::Frame::kSegmentsFieldNumber)) {
+          return false;
+        }
       } else if (!c.skip_value(field, type)) {
         return false;
       }
@@ -369,10 +379,15 @@ bool FrameReader::parse_frame(const std::uint8_t* p, const std::uint8_t* end) {
       } else {
         ++removed_;
       }
-    } else if (field == 7 && type == kLen) {
+    } else if ((field == v1::Frame::kCompactFieldNumber ||
+                field == v1::Frame::kSegmentsFieldNumber) &&
+               type == kLen) {
       const std::uint8_t* b = nullptr;
       const std::uint8_t* e = nullptr;
-      if (!read_len(p, end, b, e) || !parse_compact(b, e)) return false;
+      if (!read_len(p, end, b, e) ||
+          !parse_compact(b, e, field == v1::Frame::kSegmentsFieldNumber)) {
+        return false;
+      }
     } else if (!skip(p, end, field, type)) {  // room_id (1) and unknown fields
       return false;
     }
@@ -380,8 +395,9 @@ bool FrameReader::parse_frame(const std::uint8_t* p, const std::uint8_t* end) {
   return true;
 }
 
-bool FrameReader::parse_compact(const std::uint8_t* p, const std::uint8_t* end) {
+bool FrameReader::parse_compact(const std::uint8_t* p, const std::uint8_t* end, bool segments) {
   compact_.present = true;
+  compact_.segments = segments;
   const auto view = [](const std::uint8_t* b, const std::uint8_t* e) {
     return std::string_view(reinterpret_cast<const char*>(b), static_cast<std::size_t>(e - b));
   };
@@ -392,6 +408,40 @@ bool FrameReader::parse_compact(const std::uint8_t* p, const std::uint8_t* end) 
       std::uint64_t v = 0;
       if (!read_varint(p, end, v)) return false;
       compact_.component_bits = static_cast<std::uint32_t>(v);
+    } else if (segments && field >= v1::SegmentsFrame::kRemovedFieldNumber &&
+               field <= v1::SegmentsFrame::kTurnOrientationsFieldNumber && type == kLen) {
+      const std::uint8_t* b = nullptr;
+      const std::uint8_t* e = nullptr;
+      if (!read_len(p, end, b, e)) return false;
+      using S = v1::SegmentsFrame;
+      std::size_t n = 0;
+      switch (field) {
+        case S::kRemovedFieldNumber:
+          if (!count_index_list(b, e, n)) return false;
+          compact_.removed = view(b, e);
+          compact_removed_ = n;
+          break;
+        case S::kRestedFieldNumber:
+          if (!count_index_list(b, e, n)) return false;
+          compact_.rested = view(b, e);
+          segments_rested_ = n;
+          break;
+        case S::kTurningFieldNumber:
+          if (!count_index_list(b, e, n)) return false;
+          compact_.turning = view(b, e);
+          segments_turning_ = n;
+          break;
+        case S::kRestOrientationsFieldNumber:
+          compact_.rest_orientations = view(b, e);
+          break;
+        case S::kTurnsFieldNumber:
+          compact_.turns = view(b, e);
+          break;
+        default:
+          compact_.turn_orientations = view(b, e);
+          break;
+      }
+      compact_changed_ = segments_rested_ + segments_turning_;
     } else if (field >= 3 && field <= 6 && type == kLen) {
       const std::uint8_t* b = nullptr;
       const std::uint8_t* e = nullptr;

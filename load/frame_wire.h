@@ -44,12 +44,16 @@ struct WireObject {
   const std::uint8_t* orientation = nullptr;
 };
 
-// A COMPACT frame's pieces (rotsync.v1.CompactFrame), as views into the
+// A COMPACT frame's pieces (rotsync.v1.CompactFrame), or a SEGMENTS
+// frame's (rotsync.v1.SegmentsFrame: `segments` set), as views into the
 // parsed bytes: kObjects only.
 struct WireCompact {
   bool present = false;
+  bool segments = false;
   std::uint32_t component_bits = 0;
   std::string_view removed, changed, orientations;  // index lists, packed bits
+  // SEGMENTS: index lists, packed bits, turn records.
+  std::string_view rested, rest_orientations, turning, turns, turn_orientations;
   // The CompactIndexEntry messages, in order: (index, id).
   std::vector<std::pair<std::uint32_t, std::string_view>> entries;
 };
@@ -82,7 +86,8 @@ class FrameReader {
   // COMPACT frames (Frame.compact): object_count() and removed_count()
   // include the lengths of its index lists (the last of each, as protobuf
   // merges), compact_object_count() the first alone; with kObjects,
-  // compact() has its pieces.
+  // compact() has its pieces. SEGMENTS frames (Frame.segments) likewise,
+  // their objects being the rested and turning lists' indexes.
   const WireCompact& compact() const { return compact_; }
   std::size_t compact_object_count() const { return compact_changed_; }
   std::size_t compact_removed_count() const { return compact_removed_; }
@@ -96,7 +101,7 @@ class FrameReader {
   bool parse_frame(const std::uint8_t* p, const std::uint8_t* end);
   bool parse_timestamp(const std::uint8_t* p, const std::uint8_t* end);
   bool parse_object(const std::uint8_t* p, const std::uint8_t* end);
-  bool parse_compact(const std::uint8_t* p, const std::uint8_t* end);
+  bool parse_compact(const std::uint8_t* p, const std::uint8_t* end, bool segments);
 
   std::uint64_t tick_ = 0;
   std::int64_t seconds_ = 0;
@@ -108,6 +113,7 @@ class FrameReader {
   std::vector<WireObject> objects_;  // capacity kept across frames
   WireCompact compact_;
   std::size_t compact_removed_ = 0, compact_changed_ = 0;
+  std::size_t segments_rested_ = 0, segments_turning_ = 0;
 };
 
 }  // namespace rotsync::load::internal

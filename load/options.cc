@@ -20,8 +20,8 @@ std::uint32_t LoadOptions::turning_per_room() const noexcept {
 
 std::string LoadOptions::validate() const {
   if (server.empty()) return "--server: must not be empty";
-  if (max_error_deg != 0 && encoding != "compact") {
-    return "--max-error-deg: only with --encoding compact";
+  if (max_error_deg != 0 && encoding == "proto") {
+    return "--max-error-deg: only with --encoding compact or segments";
   }
   if (push_rate > 0 && turning_per_room() == 0) {
     return "--turning: no object would turn (turning x objects rounds to 0) but "
@@ -93,13 +93,14 @@ void add_flags(CLI::App& app, LoadOptions& o) {
       ->check(CLI::Range(0u, 100'000u))
       ->capture_default_str();
   app.add_option("--encoding", o.encoding,
-                 "Frame encoding the subscribers ask for: proto (ids, floats) or compact "
-                 "(indexes, smallest-three orientations)")
-      ->check(CLI::IsMember({"proto", "compact"}))
+                 "Frame encoding the subscribers ask for: proto (ids, floats), compact "
+                 "(indexes, smallest-three orientations) or segments (each turn once, as "
+                 "its closed form)")
+      ->check(CLI::IsMember({"proto", "compact", "segments"}))
       ->capture_default_str();
   app.add_option("--max-error-deg", o.max_error_deg,
-                 "COMPACT: the largest orientation error allowed, degrees; 0: the server's "
-                 "default (0.3)")
+                 "COMPACT and SEGMENTS: the largest orientation error allowed, degrees; 0: "
+                 "the server's default (0.3)")
       ->check(CLI::Range(0.0, 180.0))
       ->capture_default_str();
   app.add_option("--frame-interval-ticks", o.frame_interval_ticks,

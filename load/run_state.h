@@ -326,6 +326,7 @@ struct Shared {
   // What every subscriber asks for (LoadOptions); set before the first stream.
   struct Subscription {
     bool compact = false;
+    bool segments = false;
     double max_error_deg = 0;
     std::uint32_t frame_interval_ticks = 1;
   } subscription;

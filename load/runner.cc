@@ -91,8 +91,8 @@ class Run {
     }
     // The raw stubs and reactors below use the same token source.
     shared_.token = connect.token;
-    shared_.subscription = {o_.encoding == "compact", o_.max_error_deg,
-                            o_.frame_interval_ticks};
+    shared_.subscription = {o_.encoding == "compact", o_.encoding == "segments",
+                            o_.max_error_deg, o_.frame_interval_ticks};
     auto client = client::Client::connect(o_.server, std::move(connect));
     if (!client.ok()) return client.status();
     client_ = std::make_unique<client::Client>(*std::move(client));

@@ -1,6 +1,7 @@
 #include "load/streams.h"
 
 #include "rotsync/wire/compact.h"
+#include "rotsync/wire/segments.h"
 
 #include <cstdint>
 #include <string>
@@ -13,8 +14,8 @@ void fill_subscribe(v1::SubscribeRequest& out, const Shared::Subscription& shape
                     const std::string& room_id) {
   out.set_room_id(room_id);
   out.set_frame_interval_ticks(shape.frame_interval_ticks);
-  if (shape.compact) {
-    out.set_encoding(v1::FRAME_ENCODING_COMPACT);
+  if (shape.compact || shape.segments) {
+    out.set_encoding(shape.segments ? v1::FRAME_ENCODING_SEGMENTS : v1::FRAME_ENCODING_COMPACT);
     out.set_max_error_deg(shape.max_error_deg);
   }
 }
@@ -106,7 +107,8 @@ bool Subscriber::on_frame_bytes(const Arrival& at, const std::uint8_t* data, std
 bool Subscriber::on_compact(std::int64_t now_us, std::int64_t server_us) {
   const WireCompact& c = reader_.compact();
   const int bits = static_cast<int>(c.component_bits);
-  if (bits < wire::kMinComponentBits || bits > wire::kMaxComponentBits) return false;
+  const bool floats = c.segments && bits == wire::kFloatComponentBits;
+  if (!floats && (bits < wire::kMinComponentBits || bits > wire::kMaxComponentBits)) return false;
   // The index table, as turning-object slots (removals first, then entries).
   if (reader_.kind() == v1::FRAME_KIND_SNAPSHOT) slot_by_index_.assign(slot_by_index_.size(), -1);
   constexpr std::size_t kMaxIndexes = 1u << 24;
@@ -120,6 +122,7 @@ bool Subscriber::on_compact(std::int64_t now_us, std::int64_t server_us) {
     const auto it = room_.slot_of.find(std::string(id));
     slot_by_index_[index] = it == room_.slot_of.end() ? -1 : static_cast<std::int32_t>(it->second);
   }
+  if (c.segments) return on_segments(now_us, server_us);
   if (!wire::read_index_list(c.changed, kMaxIndexes, indexes_, nullptr)) return false;
   wire::BitReader in(c.orientations);
   for (const std::uint32_t i : indexes_) {
@@ -131,6 +134,47 @@ bool Subscriber::on_compact(std::int64_t now_us, std::int64_t server_us) {
            WireQuat{static_cast<float>(q->x), static_cast<float>(q->y), static_cast<float>(q->z),
                     static_cast<float>(q->w)},
            now_us, server_us);
+  }
+  return true;
+}
+
+// SEGMENTS: a rest or a turn is credited with its orientation at the
+// frame's tick (a turn toward a pushed target moves there from its first
+// frame on).
+bool Subscriber::on_segments(std::int64_t now_us, std::int64_t server_us) {
+  const WireCompact& c = reader_.compact();
+  const int bits = static_cast<int>(c.component_bits);
+  constexpr std::size_t kMaxIndexes = 1u << 24;
+  const auto credit_at = [&](std::uint32_t index, const glm::dquat& q) {
+    const std::int32_t slot_index = index < slot_by_index_.size() ? slot_by_index_[index] : -1;
+    if (slot_index < 0) return;
+    credit(slot_index,
+           WireQuat{static_cast<float>(q.x), static_cast<float>(q.y), static_cast<float>(q.z),
+                    static_cast<float>(q.w)},
+           now_us, server_us);
+  };
+  if (!wire::read_index_list(c.rested, kMaxIndexes, indexes_, nullptr)) return false;
+  wire::BitReader rests(c.rest_orientations);
+  for (const std::uint32_t i : indexes_) {
+    const std::optional<glm::dquat> q = wire::get_segment_orientation(rests, bits);
+    if (!q) return false;
+    credit_at(i, *q);
+  }
+  if (!wire::read_index_list(c.turning, kMaxIndexes, indexes_, nullptr)) return false;
+  wire::BitReader turns(c.turn_orientations);
+  std::size_t at = 0;
+  for (const std::uint32_t i : indexes_) {
+    wire::TurnRecord record;
+    if (!wire::get_turn_record(c.turns, at, record, nullptr)) return false;
+    const std::optional<glm::dquat> start = wire::get_segment_orientation(turns, bits);
+    const std::optional<glm::dquat> target = wire::get_segment_orientation(turns, bits);
+    if (!start || !target) return false;
+    wire::Turn turn;
+    turn.start = *start;
+    turn.target = record.negate ? -*target : *target;
+    turn.fraction = static_cast<double>(record.fraction);
+    turn.steps = record.steps;
+    credit_at(i, wire::turn_at_tick(turn, static_cast<double>(record.step_now)));
   }
   return true;
 }

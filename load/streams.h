@@ -118,6 +118,7 @@ class Subscriber {
               std::int64_t server_us);
   // kPushes, a COMPACT frame in reader_: decodes it, credits pushes.
   bool on_compact(std::int64_t now_us, std::int64_t server_us);
+  bool on_segments(std::int64_t now_us, std::int64_t server_us);
   // Counts the frame reader_ holds (and latencies_) into interval_.
   void record(const Arrival& at, std::size_t bytes);
 

@@ -346,7 +346,7 @@ std::vector<Setting> make_table() {
   add(whole({"segments-keyframe-ms", "Limits", "MS",
              "SEGMENTS subscribers are sent every object's motion again (a keyframe) at "
              "least this often, in small batches; 0: never.",
-             "5000"},
+             "2000"},
             &C::segments_keyframe_ms, 0, 3'600'000, "milliseconds"));
   add(whole({"max-pending-commands", "Limits", "N",
              "Commands a room queues for its next tick.", "2000000"},

@@ -79,14 +79,14 @@ def normalise(q):
 
 def angle_deg(a, b):
     """The rotation angle between two orientations, in degrees (q and -q
-    alike): 2 acos(|a . b|), computed as 2 atan2(|a - s b|, |a + s b|)
+    alike): 2 acos(|a . b|), computed as 4 atan2(|a - s b|, |a + s b|)
     (s the sign of the dot product), which is exact near 0 too."""
     a = normalise(a)
     b = normalise(b)
     s = 1.0 if sum(x * y for x, y in zip(a, b)) >= 0 else -1.0
     d = math.sqrt(sum((x - s * y) ** 2 for x, y in zip(a, b)))
     e = math.sqrt(sum((x + s * y) ** 2 for x, y in zip(a, b)))
-    return math.degrees(2.0 * math.atan2(d, e))
+    return math.degrees(4.0 * math.atan2(d, e))
 
 
 def random_quat(rng):
