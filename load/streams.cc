@@ -138,9 +138,8 @@ bool Subscriber::on_compact(std::int64_t now_us, std::int64_t server_us) {
   return true;
 }
 
-// SEGMENTS: a rest or a turn is credited with its orientation at the
-// frame's tick (a turn toward a pushed target moves there from its first
-// frame on).
+// SEGMENTS: a rest is credited with its orientation, a turn with its
+// target (a turn toward a pushed target shows it from its first frame on).
 bool Subscriber::on_segments(std::int64_t now_us, std::int64_t server_us) {
   const WireCompact& c = reader_.compact();
   const int bits = static_cast<int>(c.component_bits);
@@ -169,12 +168,10 @@ bool Subscriber::on_segments(std::int64_t now_us, std::int64_t server_us) {
     const std::optional<glm::dquat> start = wire::get_segment_orientation(turns, bits);
     const std::optional<glm::dquat> target = wire::get_segment_orientation(turns, bits);
     if (!start || !target) return false;
-    wire::Turn turn;
-    turn.start = *start;
-    turn.target = record.negate ? -*target : *target;
-    turn.fraction = static_cast<double>(record.fraction);
-    turn.steps = record.steps;
-    credit_at(i, wire::turn_at_tick(turn, static_cast<double>(record.step_now)));
+    // The turn's target: the view of a SEGMENTS stream is not updated
+    // between frames, so "closer to the pushed target than the last
+    // orientation seen" must compare targets.
+    credit_at(i, record.negate ? -*target : *target);
   }
   return true;
 }

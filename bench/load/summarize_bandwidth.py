@@ -2,7 +2,8 @@
 """Prints the bandwidth table of docs/BENCHMARKS.md from the JSON reports of
 bench/load/run_bandwidth_benchmarks.sh: per case, frames per second per
 subscriber, framed bytes per object update, kbit/s per subscriber, and the
-ratio to PROTO at 60 Hz with the same objects turning.
+ratio to PROTO at 60 Hz with the same objects turning (and retargeted, for
+the retarget- cases).
 
     bench/load/summarize_bandwidth.py OUT
 """
@@ -24,7 +25,8 @@ def main(out):
     print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
     for name, r in rows.items():
         turning = r["turning_objects"] / max(1, r["objects"])
-        base = rows.get("proto-t" + name.rsplit("-t", 1)[1])
+        prefix = "retarget-" if name.startswith("retarget-") else ""
+        base = rows.get(prefix + "proto-t" + name.rsplit("-t", 1)[1])
         ratio = (base["kbit_per_s_per_subscriber"] / r["kbit_per_s_per_subscriber"]
                  if base and r["kbit_per_s_per_subscriber"] else 0)
         per_object_tick = (r["wire_bytes"] / max(1, r["subscribers"]) / r["duration_s"]

@@ -408,3 +408,81 @@ TEST(FrameWire, OrientationFieldOrderAndRepeats) {
 
 }  // namespace
 }  // namespace rotsync::load::internal
+
+namespace rotsync::load::internal {
+namespace segments_wire_test {
+namespace {
+
+namespace v1 = ::rotsync::v1;
+
+std::size_t list_length(const std::string& bytes) {
+  // (gap, extra) varint pairs: extra + 1 indexes each.
+  std::size_t n = 0, at = 0;
+  bool gap = true;
+  std::uint64_t v = 0;
+  int shift = 0;
+  for (; at < bytes.size(); ++at) {
+    const auto b = static_cast<unsigned char>(bytes[at]);
+    v |= static_cast<std::uint64_t>(b & 0x7f) << shift;
+    shift += 7;
+    if (b & 0x80) continue;
+    if (!gap) n += v + 1;
+    gap = !gap;
+    v = 0;
+    shift = 0;
+  }
+  return n;
+}
+
+// SEGMENTS frames (random lists, as protobuf writes them): objects are the
+// rested and turning indexes, removals the removed ones, at both depths
+// and from pieces; the pieces are views of the same bytes.
+TEST(FrameWire, SegmentsFramesCountTheirRestsAndTurns) {
+  std::mt19937_64 rng(20261221);
+  FrameReader reader;
+  for (int n = 0; n < 300; ++n) {
+    v1::SubscribeResponse r;
+    v1::Frame* f = r.mutable_frame();
+    f->set_tick(1000 + rng() % 1000);
+    v1::SegmentsFrame* s = f->mutable_segments();
+    s->set_component_bits(11);
+    const auto list = [&](int most) {
+      std::string out;
+      const int runs = static_cast<int>(rng() % static_cast<unsigned>(most));
+      for (int i = 0; i < runs; ++i) {
+        out.push_back(static_cast<char>(rng() % 100));
+        out.push_back(static_cast<char>(rng() % 100));
+      }
+      return out;
+    };
+    s->set_removed(list(3));
+    s->set_rested(list(4));
+    s->set_rest_orientations(std::string(rng() % 50, 'x'));
+    s->set_turning(list(5));
+    s->set_turns(std::string(rng() % 50, 't'));
+    s->set_turn_orientations(std::string(rng() % 50, 'o'));
+    if (rng() % 2) s->add_index_entries()->set_object_id("id" + std::to_string(n));
+    std::string bytes;
+    ASSERT_TRUE(r.SerializeToString(&bytes));
+    const auto* data = reinterpret_cast<const std::uint8_t*>(bytes.data());
+    const std::size_t objects = list_length(s->rested()) + list_length(s->turning());
+    for (const auto depth : {FrameReader::Depth::kObjects, FrameReader::Depth::kCount}) {
+      ASSERT_TRUE(reader.parse(data, bytes.size(), depth)) << n;
+      EXPECT_EQ(reader.object_count(), objects) << n;
+      EXPECT_EQ(reader.removed_count(), list_length(s->removed())) << n;
+    }
+    EXPECT_TRUE(reader.compact().segments);
+    EXPECT_EQ(reader.compact().turns, s->turns());
+    EXPECT_EQ(reader.compact().turn_orientations, s->turn_orientations());
+    EXPECT_EQ(reader.compact().rest_orientations, s->rest_orientations());
+    const std::size_t cut = bytes.size() / 2;
+    const FrameReader::Piece pieces[] = {{data, cut}, {data + cut, bytes.size() - cut}};
+    ASSERT_TRUE(reader.count_pieces(pieces, 2)) << n;
+    EXPECT_EQ(reader.object_count(), objects) << n;
+    EXPECT_EQ(reader.removed_count(), list_length(s->removed())) << n;
+  }
+}
+
+}  // namespace
+}  // namespace segments_wire_test
+}  // namespace rotsync::load::internal

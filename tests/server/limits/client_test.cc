@@ -169,7 +169,7 @@ TEST(Client, ConcurrentOpensNeverPassTheMaximum) {
   config.max_rooms = 2;
   Client c("k", config, Nanos(0));
   std::atomic<int> streams{0}, rooms{0}, most_streams{0}, most_rooms{0};
-  std::atomic<std::uint64_t> opened{0}, refused{0};
+  std::atomic<std::uint64_t> opened{0};
   auto note_most = [](std::atomic<int>& most, int n) {
     int m = most.load();
     while (n > m && !most.compare_exchange_weak(m, n)) {
@@ -186,8 +186,6 @@ TEST(Client, ConcurrentOpensNeverPassTheMaximum) {
           note_most(most_streams, ++streams);
           --streams;
           c.close_stream();
-        } else {
-          ++refused;
         }
         if (c.add_room()) {
           note_most(most_rooms, ++rooms);
@@ -203,7 +201,13 @@ TEST(Client, ConcurrentOpensNeverPassTheMaximum) {
   EXPECT_EQ(c.open_streams(), 0u);
   EXPECT_EQ(c.rooms(), 0u);
   EXPECT_GT(opened.load(), 0u);
-  EXPECT_GT(refused.load(), 0u);  // the maximum was reached
+  // Whether the threads ever met at the maximum is the scheduler's choice
+  // (on a busy machine they may not); that it holds there is not.
+  ASSERT_TRUE(c.open_stream());
+  ASSERT_TRUE(c.open_stream());
+  EXPECT_FALSE(c.open_stream());
+  c.close_stream();
+  c.close_stream();
 }
 
 }  // namespace
