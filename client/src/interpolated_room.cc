@@ -40,6 +40,10 @@ absl::StatusOr<InterpolatedRoom> InterpolatedRoom::create(InterpolationOptions o
                                       std::to_string(o.history));
   }
   if (o.offset_window < 1) return absl::InvalidArgumentError("offset_window must be at least 1");
+  if (o.tick_period && o.tick_period->count() <= 0) {
+    return absl::InvalidArgumentError("tick_period must be > 0, got " +
+                                      std::to_string(o.tick_period->count()) + " ns");
+  }
   return InterpolatedRoom(o, 0);
 }
 
@@ -55,6 +59,7 @@ absl::Status InterpolatedRoom::add_frame(const Frame& frame,
   }
   arrivals_.push_back(ns(received) - t);
   if (arrivals_.size() > options_.offset_window) arrivals_.pop_front();
+  if (frame.encoding == FrameEncoding::kSegments) return add_segments(frame, t);
   if (snapshot || !frame.objects.empty() || !frame.removed_object_ids.empty()) {
     if (last_content_ && t > *last_content_) {
       diffs_.push_back(t - *last_content_);
@@ -116,6 +121,89 @@ absl::Status InterpolatedRoom::add_frame(const Frame& frame,
   return absl::OkStatus();
 }
 
+absl::Status InterpolatedRoom::add_segments(const Frame& frame, Ns t) {
+  segments_ = true;
+  if (frame.kind == FrameKind::kSnapshot) {
+    motions_.clear();
+    first_tick_.reset();
+  }
+  // A turn is in force from its origin (where it starts from the
+  // orientation the object had), but not before the previous frame, whose
+  // motions were right until then; anything else from the frame's tick.
+  const std::uint64_t previous = first_tick_ ? newest_tick_->first : frame.tick;
+  if (!first_tick_) first_tick_.emplace(frame.tick, t);
+  newest_tick_.emplace(frame.tick, t);
+  newest_ = t;
+  for (const std::string& id : frame.removed_object_ids) {
+    if (auto it = motions_.find(id); it != motions_.end()) motions_.erase(it);
+  }
+  const auto tick = static_cast<double>(frame.tick);
+  for (const ObjectMotion& m : frame.motions) {
+    MotionTrack& track = motions_[m.object_id];
+    ObjectMotion next = m;
+    // Sign-continuous: q and -q are one orientation, and a view that
+    // flipped sign would make its users' own interpolation go the long way.
+    if (!track.empty() &&
+        glm::dot(track.back().second.orientation_at(tick), next.orientation_at(tick)) < 0) {
+      next.orientation = -next.orientation;
+      next.start = -next.start;
+      next.target = -next.target;
+    }
+    const std::uint64_t from =
+        next.turning ? std::clamp(next.origin, previous, frame.tick) : frame.tick;
+    while (!track.empty() && track.back().first >= from) track.pop_back();
+    track.emplace_back(from, std::move(next));
+    while (track.size() > options_.history) track.pop_front();
+  }
+  return absl::OkStatus();
+}
+
+std::optional<std::chrono::nanoseconds> InterpolatedRoom::tick_period() const {
+  if (options_.tick_period) return options_.tick_period;
+  if (!first_tick_ || !newest_tick_ || newest_tick_->first <= first_tick_->first) {
+    return std::nullopt;
+  }
+  const Ns span = newest_tick_->second - first_tick_->second;
+  const auto ticks = static_cast<Ns>(newest_tick_->first - first_tick_->first);
+  return std::chrono::nanoseconds((span + ticks / 2) / ticks);
+}
+
+InterpolatedView InterpolatedRoom::sample_motions(Ns t) const {
+  InterpolatedView view;
+  view.render_server_time = at_ns(t);
+  const auto period = tick_period();
+  const bool timed = period && newest_tick_;
+  double tick = 0;
+  if (timed) {
+    tick = static_cast<double>(newest_tick_->first) +
+           static_cast<double>(t - newest_tick_->second) / static_cast<double>(period->count());
+  }
+  const bool before = !timed || (first_tick_ && tick < static_cast<double>(first_tick_->first));
+  view.status = before ? SampleStatus::kHeld
+                : tick <= static_cast<double>(newest_tick_->first) ? SampleStatus::kInterpolated
+                                                                  : SampleStatus::kExtrapolated;
+  for (const auto& [id, track] : motions_) {
+    if (before) {
+      // No time to evaluate at: the newest frame's orientations, held.
+      view.objects.emplace(id, InterpolatedObject{track.back().second.orientation,
+                                                  SampleStatus::kHeld});
+      continue;
+    }
+    // The motion in force at `tick`: the last that came at or before it
+    // (the first, held at its start, before any did).
+    auto it = std::upper_bound(track.begin(), track.end(), tick,
+                               [](double k, const auto& e) { return k < static_cast<double>(e.first); });
+    if (it == track.begin()) {
+      view.objects.emplace(id, InterpolatedObject{track.front().second.orientation,
+                                                  SampleStatus::kHeld});
+      continue;
+    }
+    --it;
+    view.objects.emplace(id, InterpolatedObject{it->second.orientation_at(tick), view.status});
+  }
+  return view;
+}
+
 std::optional<std::chrono::nanoseconds> InterpolatedRoom::clock_offset() const {
   if (fixed_offset_) return fixed_offset_;
   if (arrivals_.empty()) return std::nullopt;
@@ -132,6 +220,10 @@ std::optional<std::chrono::nanoseconds> InterpolatedRoom::frame_interval() const
 
 std::chrono::nanoseconds InterpolatedRoom::delay() const {
   if (options_.delay) return *options_.delay;
+  if (segments_) {
+    const auto period = tick_period();
+    return period ? 2 * *period : std::chrono::nanoseconds(0);
+  }
   const auto interval = frame_interval();
   return interval ? 2 * *interval : std::chrono::nanoseconds(0);
 }
@@ -168,6 +260,7 @@ InterpolatedObject InterpolatedRoom::at(const Track& track, Ns t) const {
 InterpolatedView InterpolatedRoom::sample_at_server(
     std::chrono::system_clock::time_point server) const {
   const Ns t = ns(server);
+  if (segments_) return sample_motions(t);
   InterpolatedView view;
   view.render_server_time = server;
   if (!newest_ || frame_times_.empty() || t < frame_times_.front()) {

@@ -98,8 +98,10 @@ struct StreamDecoder {
     Frame frame = from_proto(message);
     absl::Status s;
     if (message.has_compact()) {
+      frame.encoding = FrameEncoding::kCompact;
       s = compact.apply(message, frame);
     } else if (message.has_segments()) {
+      frame.encoding = FrameEncoding::kSegments;
       s = segmented.apply(message, frame);
     }
     if (!s.ok()) {

@@ -174,5 +174,114 @@ TEST(InterpolatedRoom, OptionsAreChecked) {
   EXPECT_FALSE(InterpolatedRoom().sample(kEpoch).render_server_time.has_value());
 }
 
+// SEGMENTS: motions evaluated at the render tick.
+constexpr nanoseconds kTick(16'666'667);
+
+Frame motion_frame(FrameKind kind, std::uint64_t tick, std::vector<ObjectMotion> motions,
+                   std::vector<std::string> removed = {}) {
+  Frame f;
+  f.kind = kind;
+  f.encoding = FrameEncoding::kSegments;
+  f.tick = tick;
+  f.server_time = kEpoch + static_cast<std::int64_t>(tick) * kTick;
+  f.removed_object_ids = std::move(removed);
+  f.motions = std::move(motions);
+  for (const ObjectMotion& m : f.motions) {
+    f.objects.push_back({m.object_id, m.orientation_at(static_cast<double>(tick)), std::nullopt});
+  }
+  return f;
+}
+
+ObjectMotion turn(const std::string& id, std::uint64_t origin, double from, double to,
+                  std::uint32_t steps) {
+  ObjectMotion m;
+  m.object_id = id;
+  m.turning = true;
+  m.origin = origin;
+  m.start = about_y(from);
+  m.target = about_y(to);
+  m.steps = steps;
+  m.fraction_per_step = 1.0 / steps;
+  m.orientation = m.orientation_at(static_cast<double>(origin + 1));
+  return m;
+}
+
+ObjectMotion rest(const std::string& id, double at) {
+  ObjectMotion m;
+  m.object_id = id;
+  m.orientation = about_y(at);
+  return m;
+}
+
+TEST(InterpolatedRoomSegments, EvaluatesEachMotionAtTheFractionalRenderTick) {
+  InterpolatedRoom room;
+  // A turn from 0 to 1 rad over 100 ticks from tick 10; a rest.
+  ASSERT_TRUE(room.add_frame(motion_frame(FrameKind::kSnapshot, 10,
+                                          {turn("ship", 9, 0, 1, 100), rest("rock", 0.5)}),
+                             kEpoch + 10 * kTick + milliseconds(3))
+                  .ok());
+  EXPECT_FALSE(room.tick_period().has_value());  // one frame: not measured yet
+  EXPECT_EQ(room.sample_at_server(kEpoch + 20 * kTick).status, SampleStatus::kHeld);
+  // A heartbeat 60 ticks on gives the period.
+  ASSERT_TRUE(room.add_frame(motion_frame(FrameKind::kDelta, 70, {}),
+                             kEpoch + 70 * kTick + milliseconds(3))
+                  .ok());
+  ASSERT_TRUE(room.tick_period().has_value());
+  EXPECT_LE(std::abs((*room.tick_period() - kTick).count()), 1);
+  EXPECT_EQ(room.delay(), 2 * *room.tick_period());
+  // 144 Hz between ticks 30 and 31: the closed form at each fraction.
+  for (int i = 0; i <= 4; ++i) {
+    const double tick = 30 + i / 4.0;
+    const Time server = kEpoch + nanoseconds(static_cast<std::int64_t>(tick * 16'666'667.0));
+    const InterpolatedView v = room.sample_at_server(server);
+    EXPECT_EQ(v.status, SampleStatus::kInterpolated);
+    EXPECT_NEAR(yaw(v.objects.at("ship").orientation), (tick - 9) / 100, 1e-6) << tick;
+    EXPECT_NEAR(yaw(v.objects.at("rock").orientation), 0.5, 1e-12);
+  }
+  // Past the newest frame: still exact, said to be extrapolated.
+  const InterpolatedView later = room.sample_at_server(kEpoch + 90 * kTick);
+  EXPECT_EQ(later.status, SampleStatus::kExtrapolated);
+  EXPECT_NEAR(yaw(later.objects.at("ship").orientation), 0.81, 1e-6);
+  // Arrival: exactly the target.
+  EXPECT_NEAR(yaw(room.sample_at_server(kEpoch + 200 * kTick).objects.at("ship").orientation),
+              1, 1e-12);
+  // sample(): the local clock's offset (3 ms) and 2 ticks of delay.
+  const InterpolatedView now = room.sample(kEpoch + 52 * kTick + milliseconds(3));
+  EXPECT_NEAR(yaw(now.objects.at("ship").orientation), (50 - 9) / 100.0, 1e-4);
+}
+
+TEST(InterpolatedRoomSegments, ALateChangeTakesOverFromItsTickAndRemovalsApply) {
+  InterpolationOptions o;
+  o.tick_period = kTick;
+  auto room = InterpolatedRoom::create(o);
+  ASSERT_TRUE(room.ok());
+  ASSERT_TRUE(room->add_frame(motion_frame(FrameKind::kSnapshot, 10,
+                                           {turn("ship", 9, 0, 1, 100), rest("rock", 0.5)}),
+                              kEpoch)
+                  .ok());
+  // At tick 40 the ship was stopped where it was (0.31 rad).
+  ASSERT_TRUE(
+      room->add_frame(motion_frame(FrameKind::kDelta, 40, {rest("ship", 0.31)}, {"rock"}), kEpoch)
+          .ok());
+  const auto at = [&](double tick) {
+    return room->sample_at_server(kEpoch + nanoseconds(static_cast<std::int64_t>(tick * 16'666'667.0)));
+  };
+  EXPECT_NEAR(yaw(at(35).objects.at("ship").orientation), 0.26, 1e-6);  // the turn, before it
+  EXPECT_NEAR(yaw(at(45).objects.at("ship").orientation), 0.31, 1e-12);  // the rest, after
+  EXPECT_EQ(at(45).objects.count("rock"), 0u);
+  EXPECT_EQ(room->size(), 1u);
+  // A SNAPSHOT starts over.
+  ASSERT_TRUE(room->add_frame(motion_frame(FrameKind::kSnapshot, 50, {rest("probe", 2)}), kEpoch)
+                  .ok());
+  EXPECT_EQ(at(50).objects.size(), 1u);
+  EXPECT_NEAR(yaw(at(50).objects.at("probe").orientation), 2, 1e-12);
+}
+
+TEST(InterpolatedRoomSegments, ATickPeriodMustBePositive) {
+  InterpolationOptions o;
+  o.tick_period = nanoseconds(0);
+  EXPECT_EQ(InterpolatedRoom::create(o).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
 }  // namespace
 }  // namespace rotsync::client

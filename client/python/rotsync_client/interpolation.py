@@ -43,9 +43,9 @@ from typing import Dict, Optional
 from .segments import Turn
 from .types import Frame, Quat
 
-INTERPOLATED = "interpolated"  # between two samples (or a known hold), or an evaluated motion
+INTERPOLATED = "interpolated"  # between two samples (or a known hold), or a motion up to the newest frame
 HELD = "held"                  # no sample that far: the nearest one, unchanged
-EXTRAPOLATED = "extrapolated"  # past the newest frame, continuing the last step
+EXTRAPOLATED = "extrapolated"  # past the newest frame: continuing the last step, or a motion
 
 # Below this angle (radians, between the two unit quaternions as 4D
 # vectors) slerp's weights are 0/0 in floating point: normalized lerp is
@@ -254,11 +254,12 @@ class InterpolatedRoom:
     tick). A motion from a frame is in force from its turn's origin (a
     turn; not before the previous frame's tick) or from the frame's tick
     (a rest), so that a turn that starts at tick T + 1 is evaluated from
-    T on, where it starts. Statuses: INTERPOLATED for an evaluated motion,
-    at every render tick from the oldest kept frame's on, past the newest
-    frame too (a motion holds until a frame replaces it: the server sends
-    nothing for a turn under way); HELD before the oldest kept frame (at
-    its tick), or before an object appeared (its first motion's start).
+    T on, where it starts. Statuses: INTERPOLATED for an evaluated motion
+    from the oldest kept frame's tick to the newest frame's; EXTRAPOLATED
+    past the newest frame (still exact: a motion holds until a frame
+    replaces it, and the server sends nothing for a turn under way, but a
+    change may be on its way); HELD before the oldest kept frame (at its
+    tick), or before an object appeared (its first motion's start).
     max_extrapolation_ns does not apply. A frame that arrives later than
     the delay corrects the view when it arrives (a jump).
 
@@ -529,11 +530,14 @@ class InterpolatedRoom:
         if not self._frame_ticks:
             return InterpolatedSample(None, HELD, {}, {}, tick)
         first = self._frame_ticks[0]
-        status = HELD if tick < first else INTERPOLATED
+        # As the C++ and Node clients: exact past the newest frame too, but
+        # said to be extrapolated (a change may be on its way).
+        status = (HELD if tick < first else INTERPOLATED if tick <= self._frame_ticks[-1]
+                  else EXTRAPOLATED)
         at = max(tick, first)
         orientations, statuses = {}, {}
         for object_id, track in self._tracks.items():
             q, object_status = track.at(at)
             orientations[object_id] = q
-            statuses[object_id] = HELD if status == HELD else object_status
+            statuses[object_id] = status if object_status == INTERPOLATED else object_status
         return InterpolatedSample(None, status, orientations, statuses, tick)

@@ -117,8 +117,10 @@ class InterpolationServiceTest(unittest.TestCase):
         self.assertEqual(out.returncode, 0, out.stderr)
         lines = out.stdout.splitlines()
         renders = [line for line in lines
-                   if re.search(r" s  (interpolated|held) +spinner  yaw +[-+]\d+\.\d+ deg", line)]
-        interpolated = [line for line in renders if "interpolated" in line]
+                   if re.search(r" s  (interpolated|extrapolated|held) +spinner  yaw +[-+]\d+\.\d+ deg",
+                                line)]
+        # Evaluated: between frames, or (SEGMENTS) exact past the newest.
+        interpolated = [line for line in renders if "polated" in line]
         # 144 lines in a second; a loaded machine may print fewer, never as
         # few as the frames.
         self.assertGreaterEqual(len(interpolated), 40, out.stdout)
@@ -137,7 +139,7 @@ class InterpolationServiceTest(unittest.TestCase):
         self.assertEqual(summary.group(3), "33.3")  # two ticks at 60 Hz
         # The spinner turns at 1 rad/s: its yaw moves between the few frames.
         yaws = [float(re.search(r"yaw +([-+]\d+\.\d+)", line).group(1))
-                for line in renders if "interpolated" in line]
+                for line in renders if "polated" in line]
         self.assertGreater(len(set(yaws)), 40, "\n".join(lines))
 
 if __name__ == "__main__":

@@ -24,7 +24,7 @@ sys.path.insert(0, HERE)
 import compact_encoder as cenc  # noqa: E402
 import segments_encoder as senc  # noqa: E402
 import rotsync_client as rc  # noqa: E402
-from rotsync_client import (HELD, INTERPOLATED, CompactDecoder, CompactFrameError,  # noqa: E402
+from rotsync_client import (EXTRAPOLATED, HELD, INTERPOLATED, CompactDecoder, CompactFrameError,  # noqa: E402
                             InterpolatedRoom, Rest, RoomState, SegmentsDecoder,
                             SegmentsFrameError, Turn)
 from rotsync_client._stubs import pb  # noqa: E402
@@ -641,7 +641,10 @@ class InterpolatedSegmentsTest(unittest.TestCase):
             sample = view.sample(local)
             tick = 100 + ticks_later
             self.assertAlmostEqual(sample.render_tick, tick, delta=1e-6)
-            self.assertEqual((sample.status, sample.statuses["a"]), (INTERPOLATED, INTERPOLATED))
+            # Exact either way; past the newest frame's tick, extrapolated
+            # (a change may be on its way), as the C++ and Node clients say.
+            status = INTERPOLATED if ticks_later == 0 else EXTRAPOLATED
+            self.assertEqual((sample.status, sample.statuses["a"]), (status, status))
             want = self.decoder.orientation_at("a", sample.render_tick)
             self.assertLess(angle_deg(sample.orientations["a"], want), 1e-9)
             self.assertLess(math.radians(angle_deg(sample.orientations["a"],

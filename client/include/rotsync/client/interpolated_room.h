@@ -15,6 +15,20 @@
 //     for (const auto& [id, o] : view.objects) draw(id, o.orientation);
 //   }
 //
+// SEGMENTS frames (Frame::encoding kSegments) carry motions, not samples:
+// each object's orientation is its motion evaluated exactly at the render
+// time's tick, fractional (render time minus the delay, mapped to ticks by
+// the frames' ticks and server times, or InterpolationOptions::tick_period).
+// The default delay is then 2 ticks, not two frame intervals: nothing has
+// to wait for the next frame, but a change (a new target) reaches the
+// client a little after its tick, and 2 ticks let it arrive before it is
+// shown. A change that comes later still takes over from its own tick (a
+// turn from its origin, a rest from its frame's; not before the previous
+// frame), the motions before it kept, so the view jumps only by what was
+// shown wrong. Statuses: kInterpolated up to the newest frame's tick, then
+// kExtrapolated (exact unless a change is on its way), kHeld before the
+// first frame and while the tick period is unknown.
+//
 // Rules (as RoomState's, plus time):
 //   * a SNAPSHOT replaces everything, history included; removals apply at
 //     once, then creations and changes;
@@ -47,6 +61,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -82,6 +97,9 @@ struct InterpolationOptions {
   // The server time between frames (tick period x frame_interval_ticks);
   // unset: measured.
   std::optional<std::chrono::nanoseconds> frame_interval = std::nullopt;
+  // SEGMENTS frames: the room's tick period; unset: measured from the
+  // frames' ticks and server times.
+  std::optional<std::chrono::nanoseconds> tick_period = std::nullopt;
   std::size_t history = 32;       // frames of samples kept per object, >= 2
   std::size_t offset_window = 64;  // frames the clock offset is the minimum over, >= 1
 };
@@ -102,8 +120,10 @@ class InterpolatedRoom {
 
   std::optional<std::chrono::nanoseconds> clock_offset() const;
   std::optional<std::chrono::nanoseconds> frame_interval() const;
+  // SEGMENTS: the tick period (set, or measured once two frames have come).
+  std::optional<std::chrono::nanoseconds> tick_period() const;
   std::chrono::nanoseconds delay() const;  // 0 while the interval is unknown
-  std::size_t size() const noexcept { return tracks_.size(); }
+  std::size_t size() const noexcept { return segments_ ? motions_.size() : tracks_.size(); }
 
   // Every object at server time render - clock_offset() - delay().
   InterpolatedView sample(std::chrono::system_clock::time_point render) const;
@@ -118,6 +138,11 @@ class InterpolatedRoom {
     std::vector<math::Quat> quats;  // each sign-aligned with the one before
   };
   InterpolatedObject at(const Track& track, Ns t) const;
+  // SEGMENTS: each object's motions, each from the tick it is in force
+  // from (increasing; the last `history`).
+  using MotionTrack = std::deque<std::pair<std::uint64_t, ObjectMotion>>;
+  absl::Status add_segments(const Frame& frame, Ns t);
+  InterpolatedView sample_motions(Ns t) const;
 
   InterpolationOptions options_;
   std::map<std::string, Track, std::less<>> tracks_;
@@ -127,6 +152,9 @@ class InterpolatedRoom {
   std::deque<Ns> diffs_;        // between frames that carry something
   std::optional<Ns> last_content_;
   std::optional<std::chrono::nanoseconds> fixed_offset_;
+  bool segments_ = false;  // the stream's frames are SEGMENTS
+  std::map<std::string, MotionTrack, std::less<>> motions_;
+  std::optional<std::pair<std::uint64_t, Ns>> first_tick_, newest_tick_;  // (tick, server time)
 };
 
 }  // namespace rotsync::client

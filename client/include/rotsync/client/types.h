@@ -116,6 +116,9 @@ struct ObjectMotion {
   math::Quat orientation_at(double tick) const noexcept;
 };
 
+// How a subscription's frames travel (rotsync.v1.FrameEncoding).
+enum class FrameEncoding { kProto, kCompact, kSegments };
+
 // A room's state at one tick.
 struct Frame {
   std::string room_id;
@@ -131,14 +134,13 @@ struct Frame {
   // orientation's error (SEGMENTS: at every tick); 0 for PROTO frames.
   int component_bits = 0;
   double max_error_deg = 0;
+  FrameEncoding encoding = FrameEncoding::kProto;
   // SEGMENTS frames: the motions that changed (or keyframes); `objects`
   // then holds their orientations at this frame's tick. A motion holds
   // until a later frame replaces it or removes its object.
   std::vector<ObjectMotion> motions;
 };
 
-// How a subscription's frames travel (rotsync.v1.FrameEncoding).
-enum class FrameEncoding { kProto, kCompact, kSegments };
 
 // A gRPC health check's answer (grpc.health.v1.HealthCheckResponse).
 enum class HealthStatus { kUnknown, kServing, kNotServing, kServiceUnknown };
