@@ -17,6 +17,32 @@ enum WireType : std::uint32_t {
   kFixed32 = 5
 };
 
+// Field numbers, from the generated code (proto/rotsync/v1/rotsync.proto).
+using Frame = v1::Frame;
+using Compact = v1::CompactFrame;
+using Segments = v1::SegmentsFrame;
+using Entry = v1::CompactIndexEntry;
+using Object = v1::ObjectState;
+using Quaternion = v1::Quaternion;
+using Timestamp = google::protobuf::Timestamp;
+constexpr std::uint32_t kResponseFrame = v1::SubscribeResponse::kFrameFieldNumber;
+static_assert(v1::SyncResponse::kFrameFieldNumber == kResponseFrame,
+              "SubscribeResponse and SyncResponse are both `Frame frame = 1`");
+static_assert(Quaternion::kXFieldNumber == 1 && Quaternion::kYFieldNumber == 2 &&
+                  Quaternion::kZFieldNumber == 3 && Quaternion::kWFieldNumber == 4,
+              "parse_quaternion and the orientation fast path read x, y, z, w as 1..4");
+constexpr int number(int field) { return field; }
+static_assert(number(Compact::kIndexEntriesFieldNumber) ==
+                      number(Segments::kIndexEntriesFieldNumber) &&
+                  number(Compact::kRemovedFieldNumber) == number(Segments::kRemovedFieldNumber) &&
+                  number(Compact::kComponentBitsFieldNumber) ==
+                      number(Segments::kComponentBitsFieldNumber),
+              "parse_compact reads both messages' common fields alike");
+// A fixed32 field's tag byte (fields below 16).
+constexpr std::uint8_t fixed32_tag(int field) {
+  return static_cast<std::uint8_t>((field << 3) | 5);
+}
+
 // Groups nest at most this deep, protobuf's default recursion limit (which
 // also counts the messages around them: the readers accept a few levels
 // more than protobuf, never fewer).
@@ -290,7 +316,7 @@ bool FrameReader::count_pieces(const Piece* pieces, std::size_t n) {
   while (c.pos() < c.total()) {
     std::uint32_t field = 0, type = 0;
     if (!c.tag(field, type)) return false;
-    if (field != 1 || type != kLen) {
+    if (field != kResponseFrame || type != kLen) {
       if (!c.skip_value(field, type)) return false;
       continue;
     }
@@ -301,29 +327,30 @@ bool FrameReader::count_pieces(const Piece* pieces, std::size_t n) {
     while (c.pos() < frame_end) {
       if (!c.tag(field, type)) return false;
       std::uint64_t v = 0;
-      if (field == 2 && type == kVarint) {
+      if (field == Frame::kTickFieldNumber && type == kVarint) {
         if (!c.varint(tick_)) return false;
-      } else if (field == 4 && type == kVarint) {
+      } else if (field == Frame::kKindFieldNumber && type == kVarint) {
         if (!c.varint(v)) return false;
         kind_ = static_cast<std::int32_t>(static_cast<std::uint32_t>(v));
-      } else if ((field == 3 || field == 5 || field == 6) && type == kLen) {
+      } else if ((field == Frame::kServerTimeFieldNumber || field == Frame::kObjectsFieldNumber ||
+                  field == Frame::kRemovedObjectIdsFieldNumber) &&
+                 type == kLen) {
         if (!c.len(v)) return false;
-        if (field == 3) {
+        if (field == Frame::kServerTimeFieldNumber) {
           if (!c.copy(v, scratch)) return false;
           const auto* b = reinterpret_cast<const std::uint8_t*>(scratch.data());
           if (!parse_timestamp(b, b + scratch.size())) return false;
         } else {
-          ++(field == 5 ? object_count_ : removed_);
+          ++(field == Frame::kObjectsFieldNumber ? object_count_ : removed_);
           if (!c.skip(v)) return false;
         }
-      } else if ((field == v1::Frame::kCompactFieldNumber ||
-                  field == v1::Frame::kSegmentsFieldNumber) &&
+      } else if ((field == Frame::kCompactFieldNumber || field == Frame::kSegmentsFieldNumber) &&
                  type == kLen) {
         // COMPACT and SEGMENTS: the lengths of their index lists. The
         // message is small (a few bytes an object), so it is read whole.
         if (!c.len(v) || !c.copy(v, scratch)) return false;
         const auto* b = reinterpret_cast<const std::uint8_t*>(scratch.data());
-        if (!parse_compact(b, b + scratch.size(), field == v1::Frame::kSegmentsFieldNumber)) {
+        if (!parse_compact(b, b + scratch.size(), field == Frame::kSegmentsFieldNumber)) {
           return false;
         }
       } else if (!c.skip_value(field, type)) {
@@ -344,7 +371,7 @@ bool FrameReader::parse(const std::uint8_t* data, std::size_t size, Depth depth)
   while (p < end) {
     std::uint32_t field = 0, type = 0;
     if (!read_tag(p, end, field, type)) return false;
-    if (field == 1 && type == kLen) {
+    if (field == kResponseFrame && type == kLen) {
       const std::uint8_t* b = nullptr;
       const std::uint8_t* e = nullptr;
       if (!read_len(p, end, b, e) || !parse_frame(b, e)) return false;
@@ -361,34 +388,35 @@ bool FrameReader::parse_frame(const std::uint8_t* p, const std::uint8_t* end) {
   while (p < end) {
     std::uint32_t field = 0, type = 0;
     if (!read_tag(p, end, field, type)) return false;
-    if (field == 2 && type == kVarint) {
+    if (field == Frame::kTickFieldNumber && type == kVarint) {
       if (!read_varint(p, end, tick_)) return false;
-    } else if (field == 4 && type == kVarint) {
+    } else if (field == Frame::kKindFieldNumber && type == kVarint) {
       std::uint64_t v = 0;
       if (!read_varint(p, end, v)) return false;
       kind_ = static_cast<std::int32_t>(static_cast<std::uint32_t>(v));
-    } else if ((field == 3 || field == 5 || field == 6) && type == kLen) {
+    } else if ((field == Frame::kServerTimeFieldNumber || field == Frame::kObjectsFieldNumber ||
+                field == Frame::kRemovedObjectIdsFieldNumber) &&
+               type == kLen) {
       const std::uint8_t* b = nullptr;
       const std::uint8_t* e = nullptr;
       if (!read_len(p, end, b, e)) return false;
-      if (field == 3) {
+      if (field == Frame::kServerTimeFieldNumber) {
         if (!parse_timestamp(b, e)) return false;
-      } else if (field == 5) {
+      } else if (field == Frame::kObjectsFieldNumber) {
         ++object_count_;
         if (depth_ == Depth::kObjects && !parse_object(b, e)) return false;
       } else {
         ++removed_;
       }
-    } else if ((field == v1::Frame::kCompactFieldNumber ||
-                field == v1::Frame::kSegmentsFieldNumber) &&
+    } else if ((field == Frame::kCompactFieldNumber || field == Frame::kSegmentsFieldNumber) &&
                type == kLen) {
       const std::uint8_t* b = nullptr;
       const std::uint8_t* e = nullptr;
       if (!read_len(p, end, b, e) ||
-          !parse_compact(b, e, field == v1::Frame::kSegmentsFieldNumber)) {
+          !parse_compact(b, e, field == Frame::kSegmentsFieldNumber)) {
         return false;
       }
-    } else if (!skip(p, end, field, type)) {  // room_id (1) and unknown fields
+    } else if (!skip(p, end, field, type)) {  // room_id and unknown fields
       return false;
     }
   }
@@ -404,16 +432,16 @@ bool FrameReader::parse_compact(const std::uint8_t* p, const std::uint8_t* end, 
   while (p < end) {
     std::uint32_t field = 0, type = 0;
     if (!read_tag(p, end, field, type)) return false;
-    if (field == 1 && type == kVarint) {
+    if (field == Compact::kComponentBitsFieldNumber && type == kVarint) {
       std::uint64_t v = 0;
       if (!read_varint(p, end, v)) return false;
       compact_.component_bits = static_cast<std::uint32_t>(v);
-    } else if (segments && field >= v1::SegmentsFrame::kRemovedFieldNumber &&
-               field <= v1::SegmentsFrame::kTurnOrientationsFieldNumber && type == kLen) {
+    } else if (segments && field >= Segments::kRemovedFieldNumber &&
+               field <= Segments::kTurnOrientationsFieldNumber && type == kLen) {
       const std::uint8_t* b = nullptr;
       const std::uint8_t* e = nullptr;
       if (!read_len(p, end, b, e)) return false;
-      using S = v1::SegmentsFrame;
+      using S = Segments;
       std::size_t n = 0;
       switch (field) {
         case S::kRemovedFieldNumber:
@@ -442,20 +470,21 @@ bool FrameReader::parse_compact(const std::uint8_t* p, const std::uint8_t* end, 
           break;
       }
       compact_changed_ = segments_rested_ + segments_turning_;
-    } else if (field >= 3 && field <= 6 && type == kLen) {
+    } else if (field >= Compact::kIndexEntriesFieldNumber &&
+               field <= Compact::kOrientationsFieldNumber && type == kLen) {
       const std::uint8_t* b = nullptr;
       const std::uint8_t* e = nullptr;
       if (!read_len(p, end, b, e)) return false;
-      if (field == 3) {
+      if (field == Compact::kIndexEntriesFieldNumber) {
         if (depth_ != Depth::kObjects) continue;
         std::uint64_t index = 0;
         std::string_view id;
         while (b < e) {
           std::uint32_t f = 0, t = 0;
           if (!read_tag(b, e, f, t)) return false;
-          if (f == 1 && t == kVarint) {
+          if (f == Entry::kIndexFieldNumber && t == kVarint) {
             if (!read_varint(b, e, index)) return false;
-          } else if (f == 2 && t == kLen) {
+          } else if (f == Entry::kObjectIdFieldNumber && t == kLen) {
             const std::uint8_t* ib = nullptr;
             const std::uint8_t* ie = nullptr;
             if (!read_len(b, e, ib, ie)) return false;
@@ -465,16 +494,17 @@ bool FrameReader::parse_compact(const std::uint8_t* p, const std::uint8_t* end, 
           }
         }
         compact_.entries.emplace_back(static_cast<std::uint32_t>(index), id);
-      } else if (field == 4 || field == 5) {
+      } else if (field == Compact::kRemovedFieldNumber || field == Compact::kChangedFieldNumber) {
         // A bytes field: the last occurrence wins, as in protobuf's merge.
         std::size_t n = 0;
         if (!count_index_list(b, e, n)) return false;
-        (field == 4 ? compact_.removed : compact_.changed) = view(b, e);
-        (field == 4 ? compact_removed_ : compact_changed_) = n;
+        const bool removed = field == Compact::kRemovedFieldNumber;
+        (removed ? compact_.removed : compact_.changed) = view(b, e);
+        (removed ? compact_removed_ : compact_changed_) = n;
       } else {
         compact_.orientations = view(b, e);
       }
-    } else if (!skip(p, end, field, type)) {  // max_error_deg (2) and unknown fields
+    } else if (!skip(p, end, field, type)) {  // max_error_deg and unknown fields
       return false;
     }
   }
@@ -485,10 +515,11 @@ bool FrameReader::parse_timestamp(const std::uint8_t* p, const std::uint8_t* end
   while (p < end) {
     std::uint32_t field = 0, type = 0;
     if (!read_tag(p, end, field, type)) return false;
-    if ((field == 1 || field == 2) && type == kVarint) {
+    if ((field == Timestamp::kSecondsFieldNumber || field == Timestamp::kNanosFieldNumber) &&
+        type == kVarint) {
       std::uint64_t v = 0;
       if (!read_varint(p, end, v)) return false;
-      if (field == 1) {
+      if (field == Timestamp::kSecondsFieldNumber) {
         seconds_ = static_cast<std::int64_t>(v);
       } else {
         nanos_ = static_cast<std::int32_t>(static_cast<std::uint32_t>(v));
@@ -508,18 +539,18 @@ bool FrameReader::parse_object(const std::uint8_t* p, const std::uint8_t* end) {
   while (p < end) {
     std::uint32_t field = 0, type = 0;
     if (!read_tag(p, end, field, type)) return false;
-    if (field == 1 && type == kLen) {
+    if (field == Object::kObjectIdFieldNumber && type == kLen) {
       const std::uint8_t* b = nullptr;
       const std::uint8_t* e = nullptr;
       if (!read_len(p, end, b, e)) return false;
       o.id = std::string_view(reinterpret_cast<const char*>(b), static_cast<std::size_t>(e - b));
-    } else if (field == 2 && type == kLen) {  // orientation: skipped, remembered
+    } else if (field == Object::kOrientationFieldNumber && type == kLen) {  // skipped, remembered
       const std::uint8_t* b = nullptr;
       const std::uint8_t* e = nullptr;
       if (!read_len(p, end, b, e)) return false;
       ++orientations;
       o.orientation = e - b == 20 ? b : nullptr;
-    } else if (!skip(p, end, field, type)) {  // euler (3) and unknown fields
+    } else if (!skip(p, end, field, type)) {  // euler and unknown fields
       return false;
     }
   }
@@ -533,7 +564,8 @@ bool FrameReader::orientation(const WireObject& object, WireQuat& out) {
   // (what rotsyncd writes), found by parse_object.
   if (object.orientation != nullptr) {
     const std::uint8_t* q = object.orientation;
-    if (q[0] == 0x0d && q[5] == 0x15 && q[10] == 0x1d && q[15] == 0x25) {
+    if (q[0] == fixed32_tag(1) && q[5] == fixed32_tag(2) && q[10] == fixed32_tag(3) &&
+        q[15] == fixed32_tag(4)) {
       out.x = read_float(q + 1);
       out.y = read_float(q + 6);
       out.z = read_float(q + 11);
@@ -547,7 +579,7 @@ bool FrameReader::orientation(const WireObject& object, WireQuat& out) {
   while (p < end) {
     std::uint32_t field = 0, type = 0;
     if (!read_tag(p, end, field, type)) return false;
-    if (field == 2 && type == kLen) {
+    if (field == Object::kOrientationFieldNumber && type == kLen) {
       const std::uint8_t* b = nullptr;
       const std::uint8_t* e = nullptr;
       if (!read_len(p, end, b, e) || !parse_quaternion(b, e, out)) return false;

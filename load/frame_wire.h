@@ -3,7 +3,7 @@
 // from the bytes, decoding only the frame's tick, server_time, kind, the
 // number of objects and removed ids, each object's id, and, on request, one
 // object's orientation. Everything else (room_id, euler, unknown fields) is
-// skipped by wire type. Field numbers: proto/rotsync/v1/rotsync.proto.
+// skipped by wire type. Field numbers: the generated constants (rotsync.pb.h).
 //
 // Robustness: every read is bounds-checked; a malformed input (truncated
 // varint or field, a length past its message, wire types 3, 4, 6, 7, a

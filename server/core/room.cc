@@ -471,11 +471,15 @@ void Room::report_removals_and_indexes(Tick since, Sink& sink) const {
   // An id deleted, re-created and deleted again is in the log more than
   // once: a frame lists it once.
   absl::flat_hash_set<std::string_view> removed;
-  for (const Removal& r : removal_log_) {
+  // The log is in tick order: a frame of every tick (SEGMENTS) reads only
+  // its own tick's removals, not the whole log.
+  const auto first = std::partition_point(removal_log_.begin(), removal_log_.end(),
+                                          [since](const Removal& r) { return r.tick <= since; });
+  for (auto r = first; r != removal_log_.end(); ++r) {
     // The first removal of an id after `since` is the one a reader at
     // `since` knows (with the index it knew); a later one is of an object
     // created after `since`, which it never saw.
-    if (r.tick > since && removed.insert(r.id).second) sink.removed(r.id, r.index);
+    if (removed.insert(r->id).second) sink.removed(r->id, r->index);
   }
   // The reader knows the index of every object that existed at `since`.
   for (std::uint32_t slot = 0; slot < objects_.size(); ++slot) {

@@ -167,26 +167,26 @@ void keep_frame(Kind& k, ::grpc::ByteBuffer bytes) {
 void RoomStreams::FanOut::begin(core::Tick tick, core::Nanos server_time) {
   for (const auto& k : kinds) {
     k->encoder->set_kind(v1::FRAME_KIND_DELTA);
-    k->encoder->tick_sink()->begin(tick, server_time);
+    k->tick_sink->begin(tick, server_time);
   }
 }
 
 void RoomStreams::FanOut::removed(std::string_view id, core::ObjectIndex index) {
-  for (const auto& k : kinds) k->encoder->tick_sink()->removed(id, index);
+  for (const auto& k : kinds) k->tick_sink->removed(id, index);
 }
 
 void RoomStreams::FanOut::indexed(core::ObjectIndex index, std::string_view id) {
-  for (const auto& k : kinds) k->encoder->tick_sink()->indexed(index, id);
+  for (const auto& k : kinds) k->tick_sink->indexed(index, id);
 }
 
 void RoomStreams::FanOut::object(std::string_view id, core::ObjectIndex index,
                                  const glm::quat& orientation) {
-  for (const auto& k : kinds) k->encoder->tick_sink()->object(id, index, orientation);
+  for (const auto& k : kinds) k->tick_sink->object(id, index, orientation);
 }
 
 void RoomStreams::FanOut::end() {
   for (const auto& k : kinds) {
-    k->encoder->tick_sink()->end();
+    k->tick_sink->end();
     keep_frame(*k, to_byte_buffer(k->encoder->bytes()));
   }
 }

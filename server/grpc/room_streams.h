@@ -120,13 +120,15 @@ class RoomStreams final : public runtime::RoomPublisher {
          const codec::WriterSettings& settings)
         : key(std::move(key_in)),
           encoder(codec::make_frame_writer(std::move(room_id), options, settings)),
+          tick_sink(encoder->tick_sink()),
           filter_size(options.object_ids.size()),
           interval(options.frame_interval_ticks) {}
     const std::string key;
     const std::unique_ptr<codec::FrameWriter> encoder;  // tick thread only
+    core::FrameSink* const tick_sink;  // the encoder's (null: SEGMENTS), looked up once
     // Fed by the tick's report (interval 1 and a writer with a tick sink),
     // or built in after_tick() from the room.
-    bool fed() const { return interval == 1 && encoder->tick_sink() != nullptr; }
+    bool fed() const { return interval == 1 && tick_sink != nullptr; }
     const std::size_t filter_size;  // 0: every object
     const core::Tick interval;      // frames at ticks that are multiples of it
     bool started = false;           // tick thread: has seen a tick (interval > 1)
@@ -174,7 +176,8 @@ class RoomStreams final : public runtime::RoomPublisher {
   static std::string kind_key(const codec::SubscribeOptions& options);
   ::grpc::ByteBuffer encode_once(Kind& kind, const core::Room& room, v1::FrameKind frame_kind,
                                  core::Tick since, bool* coalesced);
-  // The frame of a kind of interval N > 1 at a tick that is a multiple of N.
+  // The frame of a kind not fed by the tick (interval N > 1, or SEGMENTS)
+  // at a tick that is a multiple of N.
   void build_interval_frame(Kind& kind, const core::Room& room);
   // Whether `room`'s tick `tick` had the wall time `unix_nanos`.
   bool same_tick_time(const core::Room& room, core::Tick tick, std::int64_t unix_nanos) const;
