@@ -116,9 +116,21 @@ std::string human_object_line(const client::Object& o) {
          (o.position ? ", position " + human_vec3(*o.position) : "") + "\n";
 }
 
+namespace {
+
+// A SEGMENTS frame's motion for objects[i], if any (the decoder lists both
+// in the same order).
+const client::ObjectMotion* motion_of(const client::Frame& f, std::size_t i) {
+  return i < f.motions.size() && f.motions[i].object_id == f.objects[i].object_id ? &f.motions[i]
+                                                                                   : nullptr;
+}
+
+}  // namespace
+
 Json json_frame(const client::Frame& f) {
   Json objects = Json::array();
-  for (const client::ObjectState& s : f.objects) {
+  for (std::size_t i = 0; i < f.objects.size(); ++i) {
+    const client::ObjectState& s = f.objects[i];
     Json o = {{"id", s.object_id}, {"quat", json_quat(wire(s.orientation))}};
     if (s.euler) {
       o["euler"] = {{"sequence", s.euler->sequence},
@@ -126,17 +138,30 @@ Json json_frame(const client::Frame& f) {
                     {"gimbal_lock", s.euler->gimbal_lock},
                     {"unit", "degrees"}};
     }
+    if (const client::ObjectMotion* m = motion_of(f, i); m != nullptr && m->turning) {
+      o["turn"] = {{"origin_tick", m->origin},
+                   {"arrival_tick", m->origin + m->steps},
+                   {"start", json_quat(m->start)},
+                   {"target", json_quat(m->target)},
+                   {"fraction_per_step", m->fraction_per_step}};
+    }
     objects.push_back(std::move(o));
   }
-  return {{"room_id", f.room_id},
-          {"tick", f.tick},
-          {"server_time", rfc3339(f.server_time)},
-          {"kind", client::frame_kind_name(f.kind)},
-          {"objects", std::move(objects)},
-          {"removed", f.removed_object_ids}};
+  Json frame = {{"room_id", f.room_id},
+                {"tick", f.tick},
+                {"server_time", rfc3339(f.server_time)},
+                {"kind", client::frame_kind_name(f.kind)},
+                {"objects", std::move(objects)},
+                {"removed", f.removed_object_ids}};
+  if (f.encoding != client::FrameEncoding::kProto) {
+    frame["component_bits"] = f.component_bits;
+    frame["max_error_deg"] = f.max_error_deg;
+  }
+  return frame;
 }
 
-// "tick 1234 delta 3 objects: a (x y z w) b (x y z w) YXZ(90 0 0); removed: c"
+// "tick 1234 delta 3 objects: a (x y z w) b (x y z w) YXZ(90 0 0); removed: c";
+// SEGMENTS turns add "turning to (x y z w) by tick 1300".
 std::string human_frame(const client::Frame& f) {
   std::string line = "tick " + std::to_string(f.tick) + " " +
                      client::frame_kind_name(f.kind) + " " +
@@ -148,6 +173,10 @@ std::string human_frame(const client::Frame& f) {
     if (s.euler) {
       line += " " + s.euler->sequence + "(" + human_vec3(s.euler->angles_deg) +
               (s.euler->gimbal_lock ? ", gimbal lock" : "") + ")";
+    }
+    if (const client::ObjectMotion* m = motion_of(f, i); m != nullptr && m->turning) {
+      line += " turning to (" + human_quat(m->target) + ") by tick " +
+              std::to_string(m->origin + m->steps);
     }
   }
   if (!f.removed_object_ids.empty()) {

@@ -107,6 +107,9 @@ void add_watch(CLI::App& app, const Env& env) {
     std::string euler;
     std::string count;
     std::string duration;
+    std::string encoding = "proto";
+    std::string max_error_deg;
+    std::string interval;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("watch", "Print a room's frames as they come");
@@ -119,7 +122,10 @@ void add_watch(CLI::App& app, const Env& env) {
             "\"tick\", \"server_time\"\n(RFC 3339), \"kind\" (snapshot, "
             "delta, coalesced), \"objects\": [{\"id\", \"quat\":\n{x, y, z, "
             "w}, \"euler\" (with --euler: {sequence, angles, gimbal_lock, "
-            "unit})}],\n\"removed\": [ids]}.\n"
+            "unit})}],\n\"removed\": [ids]}; with --encoding compact or segments also "
+            "\"component_bits\" and\n\"max_error_deg\", and each turning object of a "
+            "segments frame a \"turn\":\n{origin_tick, arrival_tick, start, target, "
+            "fraction_per_step}.\n"
             "Ends after --count frames, after --duration seconds, on SIGINT "
             "or SIGTERM\n(exit status 0), or when the server ends the stream "
             "(deleted room: NOT_FOUND).");
@@ -135,6 +141,19 @@ void add_watch(CLI::App& app, const Env& env) {
                   "Also print Euler angles (degrees) in this sequence, e.g. "
                   "YXZ")
       ->option_text("SEQ");
+  cmd->add_option("--encoding", o->encoding,
+                  "proto (ids, floats), compact (smallest-three by index) or segments "
+                  "(each turn once; objects at their frame's tick, turns with their "
+                  "arrival)")
+      ->check(CLI::IsMember({"proto", "compact", "segments"}))
+      ->option_text("ENC");
+  cmd->add_option("--max-error-deg", o->max_error_deg,
+                  "compact and segments: the largest orientation error, degrees "
+                  "(default 0.3)")
+      ->option_text("DEG");
+  cmd->add_option("--frame-interval-ticks", o->interval,
+                  "A frame every N ticks, with everything changed since the last")
+      ->option_text("N");
   cmd->add_option("--count", o->count, "Stop after N frames")->option_text("N");
   cmd->add_option("--duration", o->duration, "Stop after S seconds")
       ->option_text("S");
@@ -162,11 +181,24 @@ void add_watch(CLI::App& app, const Env& env) {
     for (const std::string& id : o->objects) {
       if (id.empty()) throw UsageError("--objects", "an empty object id");
     }
+    client::SubscribeOptions options{.object_ids = o->objects, .euler_sequence = o->euler};
+    options.encoding = o->encoding == "compact"    ? client::FrameEncoding::kCompact
+                       : o->encoding == "segments" ? client::FrameEncoding::kSegments
+                                                   : client::FrameEncoding::kProto;
+    if (!o->max_error_deg.empty()) {
+      if (options.encoding == client::FrameEncoding::kProto) {
+        throw UsageError("--max-error-deg", "only with --encoding compact or segments");
+      }
+      options.max_error_deg = parse_number(o->max_error_deg, "--max-error-deg");
+    }
+    if (!o->interval.empty()) {
+      options.frame_interval_ticks =
+          static_cast<std::uint32_t>(parse_count(o->interval, "--frame-interval-ticks", 240));
+    }
 
     WatchStopper stopper;  // before any gRPC thread exists
     const Client c = connect(o->common);
-    client::Subscription sub =
-        c.subscribe(o->room, {.object_ids = o->objects, .euler_sequence = o->euler});
+    client::Subscription sub = c.subscribe(o->room, std::move(options));
     stopper.start(duration, [&sub] { sub.cancel(); });
     // However the loop ends, the stopper must be done with `sub` before
     // `sub` goes away.

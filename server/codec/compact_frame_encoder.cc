@@ -37,12 +37,7 @@ void CompactFrameEncoder::removed(std::string_view id, core::ObjectIndex index) 
 
 void CompactFrameEncoder::indexed(core::ObjectIndex index, std::string_view id) {
   if (!wants(id)) return;
-  entry_.clear();
-  if (index != 0) {
-    wire::put_varint_field(entry_, v1::CompactIndexEntry::kIndexFieldNumber, index);
-  }
-  wire::put_bytes(entry_, v1::CompactIndexEntry::kObjectIdFieldNumber, id);
-  wire::put_bytes(entries_, v1::CompactFrame::kIndexEntriesFieldNumber, entry_);
+  put_index_entry(entries_, v1::CompactFrame::kIndexEntriesFieldNumber, index, id, entry_);
 }
 
 void CompactFrameEncoder::object(std::string_view id, core::ObjectIndex index,

@@ -27,4 +27,12 @@ void put_frame_head(std::string& out, std::string_view room_id, core::Tick tick,
   }
 }
 
+void put_index_entry(std::string& out, std::uint32_t field, std::uint32_t index,
+                     std::string_view object_id, std::string& scratch) {
+  scratch.clear();
+  if (index != 0) wire::put_varint_field(scratch, v1::CompactIndexEntry::kIndexFieldNumber, index);
+  wire::put_bytes(scratch, v1::CompactIndexEntry::kObjectIdFieldNumber, object_id);
+  wire::put_bytes(out, field, scratch);
+}
+
 }  // namespace rotsync::codec

@@ -468,6 +468,38 @@ class CliRpcTest(unittest.TestCase):
         for f in moved:
             self.assertEqual([o["id"] for o in f["objects"]], ["a"])
 
+    def test_watch_segments_shows_each_turn_once_with_its_arrival(self):
+        self.make_room("50")
+        self.make_object("a", "--max-speed-rad", "3")
+        p = self.watch(self.room, "--encoding", "segments", "--json")
+        try:
+            first = json.loads(read_line(p.stdout, 10))
+            self.assertEqual(first["kind"], "snapshot")
+            self.assertEqual(first["component_bits"], 11)  # 0.3 degrees at every tick
+            self.assertLess(first["max_error_deg"], 0.3)
+            self.ok("set-target", self.room, "a", "--axis-angle", "0", "1", "0",
+                    "90", "--degrees")
+            deadline = time.monotonic() + 10
+            while True:
+                line = read_line(p.stdout, max(0.1, deadline - time.monotonic()))
+                self.assertTrue(line, "no frame with the turn")
+                objects = json.loads(line)["objects"]
+                if objects and "turn" in objects[0]:
+                    break
+            turn = objects[0]["turn"]
+            # 90 degrees at 3 rad/s and 50 Hz: 27 steps (26.2, rounded up).
+            self.assertEqual(turn["arrival_tick"] - turn["origin_tick"], 27)
+            s = math.sqrt(0.5)
+            for got, want in zip((turn["target"][k] for k in "xyzw"), (0, s, 0, s)):
+                self.assertAlmostEqual(abs(got), want, delta=0.003)
+        finally:
+            p.send_signal(signal.SIGINT)
+            p.communicate(timeout=10)
+        self.assertEqual(p.returncode, 0)
+        self.usage_error("watch", self.room, "--max-error-deg", "0.1", field="--max-error-deg")
+        self.server_error("watch", self.room, "--encoding", "segments", "--max-error-deg",
+                          "0.0001", code="INVALID_ARGUMENT", field="max_error_deg")
+
     def test_watch_human(self):
         self.make_room()
         self.make_object("a")

@@ -343,6 +343,9 @@ class SegmentsDecoder {
     for (const { first, count } of turningRuns) {
       for (let i = first; i < first + count; i += 1) {
         const r = records[j];
+        if (r.stepNow > tick) { // a turn from before tick 0: no encoder writes it
+          throw new SegmentsFrameError(`turns: record ${j}'s step ${r.stepNow} is past tick ${tick}`);
+        }
         // Smallest-three loses the sign: the negate bit gives t the sign the
         // turn needs against s as decoded. Floats keep their signs.
         const target = r.negate && !floats ? negated(ends[2 * j + 1]) : ends[2 * j + 1];

@@ -312,6 +312,8 @@ class SegmentsDecoder:
     def _turns(tick, bits, ends, records):
         """Turn values from the decoded orientations (s, t pairs) and records."""
         for r, (k0, steps, negate, fraction) in enumerate(records):
+            if k0 > tick:  # a turn from before tick 0: no encoder writes it
+                raise SegmentsFrameError(f"turns: record {r}'s step {k0} is past tick {tick}")
             start, target = ends[2 * r], ends[2 * r + 1]
             if negate and bits != FLOAT_COMPONENT_BITS:
                 target = _negated(target)  # floats keep the sign they were sent with

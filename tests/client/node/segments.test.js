@@ -360,6 +360,7 @@ describe('SegmentsDecoder: frames', () => {
       [/^turns: record 0's steps is 0/, { turns: { 0: { ...good, steps: 0, negate: true } } }],
       [/^turns: record 0's steps is 2147483648/, { turns: { 0: { ...good, steps: 2 ** 31 } } }],
       [/^turns: record 0's fraction is 0, not finite and positive/, { turns: { 0: { ...good, fraction: 0 } } }],
+      [/^turns: record 0's step 1000000000000 is past tick/, { turns: { 0: { ...good, k0: 1e12 } } }],
       [/^turns: record 0's fraction is -0\.5/, { turns: { 0: { ...good, fraction: -0.5 } } }],
       [/^turns: record 0's fraction is NaN/, { turns: { 0: { ...good, fraction: NaN } } }],
       [/^turns: record 0's fraction is Infinity/, { turns: { 0: { ...good, fraction: Infinity } } }],

@@ -413,6 +413,8 @@ class DecoderTest(unittest.TestCase):
         cases = [
             # (field named, what the message says, frame arguments)
             ("rested", "truncated varint", dict(raw={"rested": b"\x00\x81"})),
+            # A turn from before tick 0 (its step past the frame's tick).
+            ("turns", "past tick", dict(turns={3: senc.make_turn(-5, yaw(0), (0, 1, 0), 1.0, 0.1)})),
             ("removed", "truncated varint", dict(raw={"removed": b"\x80\x80"})),
             ("turning", "no extra", dict(raw={"turning": b"\x05"})),
             ("rested", "not strictly increasing",
