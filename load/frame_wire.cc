@@ -36,7 +36,9 @@ static_assert(number(Compact::kIndexEntriesFieldNumber) ==
                       number(Segments::kIndexEntriesFieldNumber) &&
                   number(Compact::kRemovedFieldNumber) == number(Segments::kRemovedFieldNumber) &&
                   number(Compact::kComponentBitsFieldNumber) ==
-                      number(Segments::kComponentBitsFieldNumber),
+                      number(Segments::kComponentBitsFieldNumber) &&
+                  number(Compact::kMaxErrorDegFieldNumber) ==
+                      number(Segments::kMaxErrorDegFieldNumber),
               "parse_compact reads both messages' common fields alike");
 // A fixed32 field's tag byte (fields below 16).
 constexpr std::uint8_t fixed32_tag(int field) {
@@ -294,6 +296,7 @@ void FrameReader::reset(Depth depth) {
   compact_.present = false;
   compact_.segments = false;
   compact_.component_bits = 0;
+  compact_.max_error_deg = 0;
   compact_.removed = compact_.changed = compact_.orientations = {};
   compact_.rested = compact_.rest_orientations = compact_.turning = compact_.turns =
       compact_.turn_orientations = {};
@@ -436,6 +439,12 @@ bool FrameReader::parse_compact(const std::uint8_t* p, const std::uint8_t* end, 
       std::uint64_t v = 0;
       if (!read_varint(p, end, v)) return false;
       compact_.component_bits = static_cast<std::uint32_t>(v);
+    } else if (field == Compact::kMaxErrorDegFieldNumber && type == kFixed64) {
+      if (end - p < 8) return false;
+      std::uint64_t bits = 0;
+      for (int i = 0; i < 8; ++i) bits |= static_cast<std::uint64_t>(p[i]) << (8 * i);
+      p += 8;
+      std::memcpy(&compact_.max_error_deg, &bits, sizeof bits);
     } else if (segments && field >= Segments::kRemovedFieldNumber &&
                field <= Segments::kTurnOrientationsFieldNumber && type == kLen) {
       const std::uint8_t* b = nullptr;
@@ -504,7 +513,7 @@ bool FrameReader::parse_compact(const std::uint8_t* p, const std::uint8_t* end, 
       } else {
         compact_.orientations = view(b, e);
       }
-    } else if (!skip(p, end, field, type)) {  // max_error_deg and unknown fields
+    } else if (!skip(p, end, field, type)) {  // unknown fields
       return false;
     }
   }

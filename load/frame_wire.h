@@ -51,6 +51,7 @@ struct WireCompact {
   bool present = false;
   bool segments = false;
   std::uint32_t component_bits = 0;
+  double max_error_deg = 0;
   std::string_view removed, changed, orientations;  // index lists, packed bits
   // SEGMENTS: index lists, packed bits, turn records.
   std::string_view rested, rest_orientations, turning, turns, turn_orientations;

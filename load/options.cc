@@ -23,6 +23,9 @@ std::string LoadOptions::validate() const {
   if (max_error_deg != 0 && encoding == "proto") {
     return "--max-error-deg: only with --encoding compact or segments";
   }
+  if (reference && (encoding == "proto" || latency_subscribers == 0 || subscribers == 0)) {
+    return "--reference: needs --encoding compact or segments and a latency subscriber";
+  }
   if (push_rate > 0 && turning_per_room() == 0) {
     return "--turning: no object would turn (turning x objects rounds to 0) but "
            "--push-rate is positive";
@@ -148,6 +151,11 @@ void add_flags(CLI::App& app, LoadOptions& o) {
   app.add_flag("--start-turning", o.start_turning,
                "Before the warm-up, give every turning object a random target, so all of "
                "them move from the start (with a low --speed, for the whole run)");
+  app.add_flag("--reference", o.reference,
+               "Per room, one more subscriber, PROTO, that the first latency subscriber's "
+               "decoded orientations (COMPACT, or SEGMENTS evaluated) are compared with at "
+               "every tick both have: the report's decoded error. Not counted in frames or "
+               "bytes");
   app.add_option("--seed", o.seed, "Seed of the random targets")->capture_default_str();
   app.add_option("--max-in-flight", o.max_in_flight,
                  "Unary SetTarget calls outstanding at once; beyond, pushes wait "

@@ -73,6 +73,9 @@ struct LoadOptions {
   // (BatchSetTargets), so all of them move from the start; with a low
   // --speed they keep moving through the run whatever the push rate.
   bool start_turning = false;
+  // Per room, a PROTO subscriber the first latency subscriber's decoded
+  // orientations are compared with, tick by tick (COMPACT and SEGMENTS).
+  bool reference = false;
   std::uint64_t seed = 1;           // of the random targets
   std::uint32_t max_in_flight = 10'000;  // unary SetTarget calls at once
   // rotsyncd's process id on this host, to read its CPU time from /proc;

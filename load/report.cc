@@ -44,6 +44,7 @@ nlohmann::json config_json(const LoadOptions& o) {
           {"room_prefix", o.room_prefix},
           {"use_existing", o.use_existing},
           {"start_turning", o.start_turning},
+          {"reference", o.reference},
           {"seed", o.seed},
           {"max_in_flight", o.max_in_flight},
           {"server_pid", o.server_pid},
@@ -165,6 +166,16 @@ nlohmann::json to_json(const Report& r) {
   j["gap_ms"] = percentiles_ms(r.gap);
   j["push_to_visible_ms"] = percentiles_ms(r.push_to_visible);
   j["staleness_ms"] = percentiles_ms(r.staleness);
+  if (r.decoded_error_udeg.empty()) {
+    j["decoded_error_deg"] = nullptr;
+  } else {
+    const auto deg = [](std::uint64_t udeg) { return static_cast<double>(udeg) * 1e-6; };
+    j["decoded_error_deg"] = {{"samples", r.decoded_error_udeg.count()},
+                              {"p50", deg(r.decoded_error_udeg.percentile(50))},
+                              {"p99", deg(r.decoded_error_udeg.percentile(99))},
+                              {"max", deg(r.decoded_error_udeg.max())},
+                              {"bound", r.decoded_error_bound_deg}};
+  }
   if (r.server) {
     const ServerTickStats& s = *r.server;
     j["missed_ticks"] = static_cast<std::uint64_t>(s.missed_ticks);
@@ -295,6 +306,12 @@ void print_summary(std::ostream& out, const Report& r) {
   const double visible_pct =
       r.pushes_sent ? 100.0 * static_cast<double>(r.pushes_visible) / static_cast<double>(r.pushes_sent)
                     : 0.0;
+  if (!r.decoded_error_udeg.empty()) {
+    out << "  Decoded error:   max " << fmt("%.4f", 1e-6 * static_cast<double>(r.decoded_error_udeg.max()))
+        << " deg, p99 " << fmt("%.4f", 1e-6 * static_cast<double>(r.decoded_error_udeg.percentile(99)))
+        << " (bound " << fmt("%.4f", r.decoded_error_bound_deg) << ") over "
+        << r.decoded_error_udeg.count() << " object-ticks, against a PROTO reference\n";
+  }
   out << "  Pushes:          sent " << r.pushes_sent << ", seen moving " << r.pushes_visible << " ("
       << fmt("%.1f", visible_pct) << "%), worst send lag "
       << fmt("%.3f", us_to_ms(r.push_send_lag_max_us)) << " ms; during the measured time "

@@ -89,6 +89,11 @@ struct Report {
   Histogram gap;              // frame inter-arrival, per subscriber, us
   Histogram push_to_visible;  // intended send time to first moving frame, us
   Histogram staleness;        // frame server_time to receipt, us
+  // --reference: per object and tick, the angle between the first latency
+  // subscriber's decoded orientation and the PROTO reference's, in
+  // millionths of a degree; and the bound its frames stated.
+  Histogram decoded_error_udeg;
+  double decoded_error_bound_deg = 0;
 
   // CPU seconds (user + system) over the measured time: rotsyncd's (with
   // --server-pid) and the harness's own (to tell when it was the limit).
@@ -135,6 +140,7 @@ struct Report {
 //           set_targets_completed_in_window},
 //   gap_ms, push_to_visible_ms, staleness_ms
 //       each {count, min, mean, p50, p90, p99, p999, max},
+//   decoded_error_deg (--reference; else null) {samples, p50, p99, max, bound},
 //   missed_ticks (null when not scraped),
 //   server {ticks, missed_ticks, tick_lateness_ms {count, mean, p50, p99}}
 //       or null, server_error (string, "" when fine),

@@ -11,6 +11,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <cstdio>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -307,22 +308,36 @@ class Run {
       for (std::uint32_t s = 0; s < o_.subscribers; ++s, ++n) {
         const Subscriber::Depth depth = s < o_.latency_subscribers ? Subscriber::Depth::kPushes
                                                                    : Subscriber::Depth::kFrames;
+        // --reference: the room's first subscriber (a latency one) keeps
+        // its decoded states for the comparison.
+        const bool tested = o_.reference && s == 0;
         if (o_.push_mode == PushMode::kSync) {
           auto sub = std::make_unique<SyncStreamer>(shared_, *room, depth);
+          if (tested) sub->keep_states(kKeptStates, false);
           sub->start(channel_for(n));
           room->subscribers.push_back(sub.get());
           subscribers_.push_back(std::move(sub));
         } else {
           auto sub = std::make_unique<SubscribeReader>(shared_, *room, depth);
+          if (tested) sub->keep_states(kKeptStates, false);
           sub->start(channel_for(n));
           room->subscribers.push_back(sub.get());
           subscribers_.push_back(std::move(sub));
+        }
+        if (tested) {
+          // Its reference: PROTO, on the same connection, not in the report.
+          auto ref = std::make_unique<SubscribeReader>(shared_, *room, Subscriber::Depth::kPushes);
+          ref->keep_states(kKeptStates, true);
+          ref->start(channel_for(n));
+          pairs_.push_back(ReferencePair{ref.get(), subscribers_.back().get(), {}, {}});
+          references_.push_back(std::move(ref));
         }
       }
     }
     // The snapshots: connection set-up is not part of the warm-up.
     const auto deadline = SteadyClock::now() + std::chrono::seconds(10);
-    while (shared_.first_frames.load() < static_cast<int>(subscribers_.size()) &&
+    while (shared_.first_frames.load() <
+               static_cast<int>(subscribers_.size() + references_.size()) &&
            SteadyClock::now() < deadline && !stop_requested() &&
            shared_.errors.total() < subscribers_.size()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -422,6 +437,16 @@ class Run {
 
   // --- measuring ------------------------------------------------------------
 
+  // --reference: per room, a PROTO stream and the subscriber compared with
+  // it (the collector thread owns the states).
+  static constexpr std::size_t kKeptStates = 512;
+  struct ReferencePair {
+    Subscriber* reference;
+    Subscriber* tested;
+    std::map<std::uint64_t, Subscriber::TickState> reference_states;
+    std::deque<Subscriber::TickState> pending;
+  };
+
   // Drains every subscriber into `interval`; per-subscriber frame counts
   // are added to frames_per_subscriber when `measured`.
   void drain_all(Interval& interval, bool measured) {
@@ -429,6 +454,54 @@ class Run {
       const std::uint64_t frames = subscribers_[i]->drain(interval);
       if (measured) report_.frames_per_subscriber[i] += frames;
     }
+    // The references' frames and bytes are not the run's.
+    Interval ignored;
+    for (auto& r : references_) r->drain(ignored);
+    for (ReferencePair& pair : pairs_) compare(pair, measured);
+  }
+
+  // --reference: the tested stream's states against the reference's at the
+  // same tick (the reference's last frame at or before it: a PROTO stream
+  // sends nothing for a tick that changed nothing). Outside the measured
+  // time, states are dropped.
+  void compare(ReferencePair& pair, bool measured) {
+    for (Subscriber::TickState& st : pair.reference->take_states()) {
+      pair.reference_states[st.tick] = std::move(st);
+    }
+    for (Subscriber::TickState& st : pair.tested->take_states()) {
+      pair.pending.push_back(std::move(st));
+    }
+    if (!measured) {
+      pair.pending.clear();
+      return;
+    }
+    auto& ref = pair.reference_states;
+    while (!pair.pending.empty() && !ref.empty()) {
+      const Subscriber::TickState& t = pair.pending.front();
+      if (ref.rbegin()->first < t.tick) break;  // the reference has not got there yet
+      auto it = ref.upper_bound(t.tick);
+      if (it != ref.begin()) {
+        const Subscriber::TickState& r = (--it)->second;
+        for (std::size_t i = 0; i < t.q.size() && i < r.q.size(); ++i) {
+          if (std::isnan(t.q[i].x) || std::isnan(r.q[i].x)) continue;
+          const double dot = static_cast<double>(t.q[i].x) * static_cast<double>(r.q[i].x) +
+                             static_cast<double>(t.q[i].y) * static_cast<double>(r.q[i].y) +
+                             static_cast<double>(t.q[i].z) * static_cast<double>(r.q[i].z) +
+                             static_cast<double>(t.q[i].w) * static_cast<double>(r.q[i].w);
+          const double deg = 2 * std::acos(std::min(1.0, std::abs(dot))) * 57.29577951308232;
+          report_.decoded_error_udeg.record(static_cast<std::uint64_t>(std::llround(deg * 1e6)));
+        }
+        report_.decoded_error_bound_deg = std::max(report_.decoded_error_bound_deg, t.max_error_deg);
+      }
+      pair.pending.pop_front();
+    }
+    // The reference's states a pending one may still need: from the oldest
+    // pending tick's predecessor on.
+    const std::uint64_t keep_from = pair.pending.empty() ? (ref.empty() ? 0 : ref.rbegin()->first)
+                                                         : pair.pending.front().tick;
+    auto first_kept = ref.upper_bound(keep_from);
+    if (first_kept != ref.begin()) --first_kept;
+    ref.erase(ref.begin(), first_kept);
   }
 
   bool sleep_until(SteadyClock::time_point t) {
@@ -616,6 +689,7 @@ class Run {
     shared_.stopping.store(true);
     for (auto& t : target_streams_) t->close();
     for (auto& s : subscribers_) s->cancel();
+    for (auto& r : references_) r->cancel();
     if (!target_streams_.empty() && !shared_.streams.wait_all(std::chrono::seconds(5))) {
       for (auto& t : target_streams_) t->cancel();
     }
@@ -624,6 +698,7 @@ class Run {
       // rather than free memory gRPC may still touch.
       shared_.errors.add("CLIENT_STREAMS_NOT_CLOSED");
       for (auto& s : subscribers_) s.release();
+      for (auto& r : references_) r.release();
       for (auto& t : target_streams_) t.release();
     }
     if (in_flight_.load() != 0) shared_.errors.add("CLIENT_CALLS_NOT_FINISHED");
@@ -661,6 +736,9 @@ class Run {
   std::vector<std::shared_ptr<grpc::Channel>> channels_;  // the stubs' channels
   // Destroyed before rooms_ (declared after it): reactors refer to rooms.
   std::vector<std::unique_ptr<Subscriber>> subscribers_;
+  // --reference (see ReferencePair).
+  std::vector<std::unique_ptr<Subscriber>> references_;
+  std::vector<ReferencePair> pairs_;
   std::vector<std::unique_ptr<TargetStreamer>> target_streams_;
   std::thread pusher_;
   std::atomic<bool> stop_pushing_{false};

@@ -3,7 +3,9 @@
 #include "rotsync/wire/compact.h"
 #include "rotsync/wire/segments.h"
 
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -87,6 +89,7 @@ bool Subscriber::on_frame_bytes(const Arrival& at, const std::uint8_t* data, std
   latencies_.clear();
   if (reader_.compact().present) {
     if (!on_compact(now_us, server_us)) return false;
+    if (keep_states_ > 0) keep_state();
     record(at, bytes);
     return true;
   }
@@ -100,14 +103,37 @@ bool Subscriber::on_frame_bytes(const Arrival& at, const std::uint8_t* data, std
     if (!FrameReader::orientation(objects[i], wq)) return false;
     credit(slot_index, wq, now_us, server_us);
   }
+  if (keep_states_ > 0) keep_state();
   record(at, bytes);
   return true;
+}
+
+void Subscriber::keep_state() {
+  TickState state;
+  state.tick = reader_.tick();
+  state.max_error_deg = max_error_deg_;
+  state.q.resize(objects_.size(), WireQuat{std::numeric_limits<float>::quiet_NaN(), 0, 0, 0});
+  const bool segments = reader_.compact().present && reader_.compact().segments;
+  for (std::size_t i = 0; i < objects_.size(); ++i) {
+    if (segments) {
+      if (i >= has_motion_.size() || !has_motion_[i]) continue;
+      const glm::dquat q = wire::turn_at_tick(motions_[i], static_cast<double>(state.tick));
+      state.q[i] = WireQuat{static_cast<float>(q.x), static_cast<float>(q.y),
+                            static_cast<float>(q.z), static_cast<float>(q.w)};
+    } else if (objects_[i].known) {
+      state.q[i] = objects_[i].q;
+    }
+  }
+  std::lock_guard lock(states_mu_);
+  states_.push_back(std::move(state));
+  while (states_.size() > keep_states_) states_.pop_front();
 }
 
 bool Subscriber::on_compact(std::int64_t now_us, std::int64_t server_us) {
   const WireCompact& c = reader_.compact();
   const int bits = static_cast<int>(c.component_bits);
   const bool floats = c.segments && bits == wire::kFloatComponentBits;
+  max_error_deg_ = c.max_error_deg;
   if (!floats && (bits < wire::kMinComponentBits || bits > wire::kMaxComponentBits)) return false;
   // The index table, as turning-object slots (removals first, then entries).
   if (reader_.kind() == v1::FRAME_KIND_SNAPSHOT) slot_by_index_.assign(slot_by_index_.size(), -1);
@@ -144,8 +170,21 @@ bool Subscriber::on_segments(std::int64_t now_us, std::int64_t server_us) {
   const WireCompact& c = reader_.compact();
   const int bits = static_cast<int>(c.component_bits);
   constexpr std::size_t kMaxIndexes = 1u << 24;
+  const auto slot_of = [&](std::uint32_t index) {
+    return index < slot_by_index_.size() ? slot_by_index_[index] : -1;
+  };
+  // --reference: the motions, to evaluate at any tick.
+  const auto hold = [&](std::int32_t slot, const wire::Turn& turn) {
+    if (keep_states_ == 0 || slot < 0) return;
+    if (motions_.size() != objects_.size()) {
+      motions_.resize(objects_.size());
+      has_motion_.resize(objects_.size(), false);
+    }
+    motions_[static_cast<std::size_t>(slot)] = turn;
+    has_motion_[static_cast<std::size_t>(slot)] = true;
+  };
   const auto credit_at = [&](std::uint32_t index, const glm::dquat& q) {
-    const std::int32_t slot_index = index < slot_by_index_.size() ? slot_by_index_[index] : -1;
+    const std::int32_t slot_index = slot_of(index);
     if (slot_index < 0) return;
     credit(slot_index,
            WireQuat{static_cast<float>(q.x), static_cast<float>(q.y), static_cast<float>(q.z),
@@ -157,6 +196,9 @@ bool Subscriber::on_segments(std::int64_t now_us, std::int64_t server_us) {
   for (const std::uint32_t i : indexes_) {
     const std::optional<glm::dquat> q = wire::get_segment_orientation(rests, bits);
     if (!q) return false;
+    wire::Turn rest;
+    rest.start = rest.target = *q;
+    hold(slot_of(i), rest);
     credit_at(i, *q);
   }
   if (!wire::read_index_list(c.turning, kMaxIndexes, indexes_, nullptr)) return false;
@@ -168,10 +210,17 @@ bool Subscriber::on_segments(std::int64_t now_us, std::int64_t server_us) {
     const std::optional<glm::dquat> start = wire::get_segment_orientation(turns, bits);
     const std::optional<glm::dquat> target = wire::get_segment_orientation(turns, bits);
     if (!start || !target) return false;
+    wire::Turn turn;
+    turn.origin = reader_.tick() - std::min<std::uint64_t>(record.step_now, reader_.tick());
+    turn.start = *start;
+    turn.target = record.negate ? -*target : *target;
+    turn.fraction = static_cast<double>(record.fraction);
+    turn.steps = record.steps;
+    hold(slot_of(i), turn);
     // The turn's target: the view of a SEGMENTS stream is not updated
     // between frames, so "closer to the pushed target than the last
     // orientation seen" must compare targets.
-    credit_at(i, record.negate ? -*target : *target);
+    credit_at(i, turn.target);
   }
   return true;
 }
@@ -189,6 +238,12 @@ void Subscriber::credit(std::int32_t slot_index, const WireQuat& wq, std::int64_
   const Quat previous = wide(view.q);
   PushSlot& slot = *room_.slots[static_cast<std::size_t>(slot_index)];
   PushView push;
+  if (proto_) {
+    // A reference only keeps the orientation: its pushes seen are not the run's.
+    view.q = wq;
+    view.known = true;
+    return;
+  }
   if (view.known && read_slot(slot, push) && push.push_id != 0 &&
       push.push_id != view.credited && push.sent_wall_us != 0 &&
       server_us >= push.sent_wall_us &&

@@ -15,6 +15,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <mutex>
 #include <string>
 #include <string_view>
@@ -24,6 +25,7 @@
 #include "load/frame_wire.h"
 #include "load/run_state.h"
 #include "rotsync/v1/rotsync.grpc.pb.h"
+#include "rotsync/wire/segments.h"
 
 namespace rotsync::load::internal {
 
@@ -50,6 +52,27 @@ class Subscriber {
   virtual void cancel() = 0;
   // Sync streams only.
   virtual void push(const PendingTarget&) {}
+
+  // --reference: every turning object's orientation as this stream knows
+  // it at one of its frames' ticks (x NaN: not known yet); kPushes only.
+  struct TickState {
+    std::uint64_t tick = 0;
+    std::vector<WireQuat> q;  // by slot
+    double max_error_deg = 0;  // the frame's bound (COMPACT, SEGMENTS)
+  };
+  // Before start(): keep the states of the last `keep` frames, and (a
+  // reference) ask for PROTO frames whatever the run's encoding.
+  void keep_states(std::size_t keep, bool proto) {
+    keep_states_ = keep;
+    proto_ = proto;
+  }
+  // The collector thread: the states kept since the last call.
+  std::deque<TickState> take_states() {
+    std::lock_guard lock(states_mu_);
+    std::deque<TickState> out;
+    out.swap(states_);
+    return out;
+  }
 
   // The collector thread: adds what arrived since the last drain to `into`.
   std::uint64_t drain(Interval& into) {
@@ -83,6 +106,17 @@ class Subscriber {
       shared_.errors.add(status.ok() ? std::string("OK (stream ended early)")
                                      : std::string(code_name(status.error_code())));
     }
+  }
+
+  // What this stream subscribes with (the run's shape, PROTO for a
+  // reference).
+  Shared::Subscription shape() const {
+    Shared::Subscription s = shared_.subscription;
+    if (proto_) {
+      s.compact = s.segments = false;
+      s.max_error_deg = 0;
+    }
+    return s;
   }
 
   Shared& shared_;
@@ -121,6 +155,8 @@ class Subscriber {
   bool on_segments(std::int64_t now_us, std::int64_t server_us);
   // Counts the frame reader_ holds (and latencies_) into interval_.
   void record(const Arrival& at, std::size_t bytes);
+  // --reference: keeps the state at reader_'s tick.
+  void keep_state();
 
   // Reactor thread only:
   std::vector<ObjectView> objects_;         // by slot
@@ -133,6 +169,15 @@ class Subscriber {
   std::vector<std::uint64_t> latencies_;
   const Depth depth_;
   bool ended_early_ = false;  // reactor thread only
+  // --reference (reactor thread): SEGMENTS motions by slot, the frames'
+  // bound; the kept states, guarded by states_mu_.
+  std::size_t keep_states_ = 0;
+  bool proto_ = false;
+  std::vector<wire::Turn> motions_;
+  std::vector<bool> has_motion_;
+  double max_error_deg_ = 0;
+  std::mutex states_mu_;
+  std::deque<TickState> states_;
   std::mutex mu_;
   Interval interval_;
   bool have_last_ = false;
@@ -180,7 +225,7 @@ class SubscribeReader final : public Subscriber,
   SubscribeReader(Shared& shared, Room& room, Depth depth) : Subscriber(shared, room, depth) {}
 
   void start(grpc::ChannelInterface& channel) {
-    fill_subscribe(request_, shared_.subscription, room_.id);
+    fill_subscribe(request_, shape(), room_.id);
     authorize(shared_, context_);
     shared_.streams.add();
     grpc::internal::ClientCallbackReaderFactory<grpc::ByteBuffer>::Create(
@@ -219,7 +264,7 @@ class SyncStreamer final : public Subscriber,
   SyncStreamer(Shared& shared, Room& room, Depth depth) : Subscriber(shared, room, depth) {}
 
   void start(grpc::ChannelInterface& channel) {
-    fill_subscribe(*out_.mutable_subscribe(), shared_.subscription, room_.id);
+    fill_subscribe(*out_.mutable_subscribe(), shape(), room_.id);
     authorize(shared_, context_);
     shared_.streams.add();
     grpc::internal::ClientCallbackReaderWriterFactory<v1::SyncRequest, grpc::ByteBuffer>::Create(

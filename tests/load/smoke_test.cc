@@ -266,6 +266,37 @@ TEST(LoadSmokeSetup, StartTurningMovesEveryTurningObjectInEveryFrame) {
   EXPECT_EQ(j["object_updates"].get<double>(), 10 * frames);
 }
 
+// --reference: COMPACT and SEGMENTS subscribers decode within their
+// frames' bound of a PROTO stream of the same room at every tick compared;
+// the reference is not in the report's frames or bytes.
+TEST(LoadSmokeSetup, DecodedErrorAgainstAProtoReferenceIsWithinTheBound) {
+  auto server = RotsyncdProcess::start();
+  ASSERT_TRUE(server.ok()) << server.status();
+  for (const std::string encoding : {"compact", "segments"}) {
+    const LoadRun run = run_load((*server)->address(),
+                                 "--objects 50 --turning 1 --subscribers 2 --latency-subscribers 1"
+                                 " --push-rate 50 --speed 2 --start-turning --duration 1.5"
+                                 " --warmup 0.3 --no-progress --reference --encoding " +
+                                     encoding,
+                                 "reference_" + encoding);
+    ASSERT_EQ(run.exit_status, 0) << run.output;
+    const nlohmann::json& e = run.report["decoded_error_deg"];
+    ASSERT_TRUE(e.is_object()) << run.output;
+    // About 60 ticks a second x 50 objects compared.
+    EXPECT_GT(e["samples"].get<double>(), 50 * 30) << encoding;
+    EXPECT_GT(e["bound"].get<double>(), 0) << encoding;
+    EXPECT_LE(e["max"].get<double>(), e["bound"].get<double>()) << encoding;
+    EXPECT_GT(e["max"].get<double>(), 0) << encoding << ": nothing was quantised?";
+    // Two subscribers' frames, not three.
+    const auto& per = run.report["frames_per_second_per_subscriber"];
+    EXPECT_NEAR(run.report["frames"].get<double>() / run.report["duration_s"].get<double>(),
+                2 * per["mean"].get<double>(), 1.0);
+  }
+  const LoadRun refused = run_load((*server)->address(), "--reference --duration 1", "reference_proto");
+  EXPECT_EQ(refused.exit_status, 2) << refused.output;
+  EXPECT_NE(refused.output.find("--reference"), std::string::npos) << refused.output;
+}
+
 TEST(LoadSmokeSetup, UseExistingRunsOnTheRoomAndKeepsIt) {
   auto server = RotsyncdProcess::start();
   ASSERT_TRUE(server.ok()) << server.status();
