@@ -26,6 +26,9 @@ std::string LoadOptions::validate() const {
   if (reference && (encoding == "proto" || latency_subscribers == 0 || subscribers == 0)) {
     return "--reference: needs --encoding compact or segments and a latency subscriber";
   }
+  if (resume_s > 0 && push_mode == PushMode::kSync) {
+    return "--resume: Subscribe streams only, not with --push-mode sync";
+  }
   if (push_rate > 0 && turning_per_room() == 0) {
     return "--turning: no object would turn (turning x objects rounds to 0) but "
            "--push-rate is positive";
@@ -156,6 +159,12 @@ void add_flags(CLI::App& app, LoadOptions& o) {
                "decoded orientations (COMPACT, or SEGMENTS evaluated) are compared with at "
                "every tick both have: the report's decoded error. Not counted in frames or "
                "bytes");
+  app.add_option("--resume", o.resume_s,
+                 "Every S seconds of the measured time, each subscriber ends its stream and "
+                 "opens another with resume_from_tick (its last frame): the report counts "
+                 "the resumes and whether their first frames were catch-ups; 0: never")
+      ->check(CLI::Range(0.0, 3'600.0))
+      ->capture_default_str();
   app.add_option("--seed", o.seed, "Seed of the random targets")->capture_default_str();
   app.add_option("--max-in-flight", o.max_in_flight,
                  "Unary SetTarget calls outstanding at once; beyond, pushes wait "

@@ -76,6 +76,9 @@ struct LoadOptions {
   // Per room, a PROTO subscriber the first latency subscriber's decoded
   // orientations are compared with, tick by tick (COMPACT and SEGMENTS).
   bool reference = false;
+  // Every this many seconds of the measured time, each Subscribe stream
+  // reconnects resuming from its last frame (0: never).
+  double resume_s = 0;
   std::uint64_t seed = 1;           // of the random targets
   std::uint32_t max_in_flight = 10'000;  // unary SetTarget calls at once
   // rotsyncd's process id on this host, to read its CPU time from /proc;

@@ -45,6 +45,7 @@ nlohmann::json config_json(const LoadOptions& o) {
           {"use_existing", o.use_existing},
           {"start_turning", o.start_turning},
           {"reference", o.reference},
+          {"resume_s", o.resume_s},
           {"seed", o.seed},
           {"max_in_flight", o.max_in_flight},
           {"server_pid", o.server_pid},
@@ -166,6 +167,9 @@ nlohmann::json to_json(const Report& r) {
   j["gap_ms"] = percentiles_ms(r.gap);
   j["push_to_visible_ms"] = percentiles_ms(r.push_to_visible);
   j["staleness_ms"] = percentiles_ms(r.staleness);
+  j["resumes"] = {{"calls", r.resumes},
+                  {"coalesced", r.resumes_coalesced},
+                  {"snapshot", r.resumes_snapshot}};
   if (r.decoded_error_udeg.empty()) {
     j["decoded_error_deg"] = nullptr;
   } else {
@@ -311,6 +315,10 @@ void print_summary(std::ostream& out, const Report& r) {
         << " deg, p99 " << fmt("%.4f", 1e-6 * static_cast<double>(r.decoded_error_udeg.percentile(99)))
         << " (bound " << fmt("%.4f", r.decoded_error_bound_deg) << ") over "
         << r.decoded_error_udeg.count() << " object-ticks, against a PROTO reference\n";
+  }
+  if (r.resumes > 0) {
+    out << "  Resumes:         " << r.resumes << " streams reopened: " << r.resumes_coalesced
+        << " caught up (COALESCED), " << r.resumes_snapshot << " from a SNAPSHOT\n";
   }
   out << "  Pushes:          sent " << r.pushes_sent << ", seen moving " << r.pushes_visible << " ("
       << fmt("%.1f", visible_pct) << "%), worst send lag "

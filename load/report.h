@@ -93,6 +93,9 @@ struct Report {
   // subscriber's decoded orientation and the PROTO reference's, in
   // millionths of a degree; and the bound its frames stated.
   Histogram decoded_error_udeg;
+  // --resume: streams reopened, and their first frames: COALESCED
+  // (caught up) or SNAPSHOT.
+  std::uint64_t resumes = 0, resumes_coalesced = 0, resumes_snapshot = 0;
   double decoded_error_bound_deg = 0;
 
   // CPU seconds (user + system) over the measured time: rotsyncd's (with
@@ -141,6 +144,7 @@ struct Report {
 //   gap_ms, push_to_visible_ms, staleness_ms
 //       each {count, min, mean, p50, p90, p99, p999, max},
 //   decoded_error_deg (--reference; else null) {samples, p50, p99, max, bound},
+//   resumes {calls, coalesced, snapshot},
 //   missed_ticks (null when not scraped),
 //   server {ticks, missed_ticks, tick_lateness_ms {count, mean, p50, p99}}
 //       or null, server_error (string, "" when fine),

@@ -316,6 +316,10 @@ struct Shared {
   std::atomic<std::int64_t> measure_end_us{INT64_MAX};
   std::atomic<std::uint64_t> pushes_visible{0};
   std::atomic<int> first_frames{0};  // subscribers that got their snapshot
+  // --resume: calls reopened, and their first frames by kind.
+  std::atomic<std::uint64_t> resumes{0};
+  std::atomic<std::uint64_t> resumes_coalesced{0};
+  std::atomic<std::uint64_t> resumes_snapshot{0};
   // Subscriber streams whose frames ended before teardown. Their status is
   // counted in `errors` at OnDone, which for a Sync stream waits for its
   // hold; this shows them in the progress line at once.

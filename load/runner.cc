@@ -591,9 +591,15 @@ class Run {
     std::uint64_t errors_seen = errors_at_start;
     auto actual_end = measure_start;
     last = measure_start;
+    auto last_resume = measure_start;
     for (int k = 1; running; ++k) {
       auto t = std::min(measure_start + std::chrono::seconds(k), measure_end);
       running = sleep_until(t);
+      if (running && o_.resume_s > 0 && t < measure_end &&
+          t - last_resume >= std::chrono::duration<double>(o_.resume_s)) {
+        for (auto& sub : subscribers_) sub->resume();
+        last_resume = t;
+      }
       if (!running) t = std::min(SteadyClock::now(), measure_end);
       Interval interval;
       drain_all(interval, true);
@@ -669,6 +675,9 @@ class Run {
     report_.gap = std::move(total.gap);
     report_.staleness = std::move(total.staleness);
     report_.push_to_visible = std::move(total.push_to_visible);
+    report_.resumes = shared_.resumes.load();
+    report_.resumes_coalesced = shared_.resumes_coalesced.load();
+    report_.resumes_snapshot = shared_.resumes_snapshot.load();
 
   }
 

@@ -280,6 +280,52 @@ void Subscriber::record(const Arrival& at, std::size_t bytes) {
   if (!have_last_) shared_.first_frames.fetch_add(1, std::memory_order_relaxed);
   have_last_ = true;
   last_ = at.steady;
+  last_tick_ = reader_.tick();
+  last_seconds_ = reader_.seconds();
+  last_nanos_ = reader_.nanos();
+  last_kind_ = reader_.kind();
+}
+
+SubscribeReader::Call* SubscribeReader::add_call(bool resumed) {
+  auto call = std::make_unique<Call>(*this, resumed);
+  fill_subscribe(call->request, shape(), room_.id);
+  if (resumed) {
+    std::uint64_t tick = 0;
+    std::int64_t seconds = 0;
+    std::int32_t nanos = 0;
+    last_frame(tick, seconds, nanos);
+    call->request.set_resume_from_tick(tick);
+    call->request.mutable_resume_tick_time()->set_seconds(seconds);
+    call->request.mutable_resume_tick_time()->set_nanos(nanos);
+  }
+  authorize(shared_, call->context);
+  shared_.streams.add();
+  calls_.push_back(std::move(call));
+  return calls_.back().get();
+}
+
+void SubscribeReader::begin(Call& call) {
+  grpc::internal::ClientCallbackReaderFactory<grpc::ByteBuffer>::Create(
+      channel_, subscribe_method(), &call.context, &call.request, &call);
+  call.StartRead(&call.response);
+  call.StartCall();
+}
+
+void SubscribeReader::call_done(Call& call, const grpc::Status& status) {
+  Call* next = nullptr;
+  {
+    std::lock_guard lock(calls_mu_);
+    if (call.resuming && !ending_ && !shared_.stopping.load()) {
+      shared_.resumes.fetch_add(1, std::memory_order_relaxed);
+      next = add_call(true);
+    }
+  }
+  if (next != nullptr) {
+    begin(*next);
+  } else if (!call.resuming) {
+    on_done(status);
+  }
+  shared_.streams.done();  // last: the run may destroy this once all are done
 }
 
 }  // namespace rotsync::load::internal

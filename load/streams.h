@@ -13,9 +13,11 @@
 #include <grpcpp/support/byte_buffer.h>
 #include <grpcpp/support/client_callback.h>
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <string_view>
@@ -52,6 +54,8 @@ class Subscriber {
   virtual void cancel() = 0;
   // Sync streams only.
   virtual void push(const PendingTarget&) {}
+  // --resume (Subscribe streams): reconnect, resuming from the last frame.
+  virtual void resume() {}
 
   // --reference: every turning object's orientation as this stream knows
   // it at one of its frames' ticks (x NaN: not known yet); kPushes only.
@@ -96,6 +100,27 @@ class Subscriber {
       ended_early_ = true;
       shared_.streams_ended_early.fetch_add(1);
     }
+  }
+
+  // The last frame's tick, server time and kind (0 before any).
+  bool has_frame() {
+    std::lock_guard lock(mu_);
+    return have_last_;
+  }
+  void last_frame(std::uint64_t& tick, std::int64_t& seconds, std::int32_t& nanos) {
+    std::lock_guard lock(mu_);
+    tick = last_tick_;
+    seconds = last_seconds_;
+    nanos = last_nanos_;
+  }
+  std::int32_t last_kind() {
+    std::lock_guard lock(mu_);
+    return last_kind_;
+  }
+  // A resumed call's first frame: COALESCED (a catch-up) or not (a SNAPSHOT).
+  void count_resume(std::int32_t kind) {
+    (kind == v1::FRAME_KIND_COALESCED ? shared_.resumes_coalesced : shared_.resumes_snapshot)
+        .fetch_add(1, std::memory_order_relaxed);
   }
 
   void on_done(const grpc::Status& status) {
@@ -182,6 +207,10 @@ class Subscriber {
   Interval interval_;
   bool have_last_ = false;
   SteadyClock::time_point last_;
+  std::uint64_t last_tick_ = 0;
+  std::int64_t last_seconds_ = 0;
+  std::int32_t last_nanos_ = 0;
+  std::int32_t last_kind_ = 0;
 };
 
 // The raw methods the subscribers read (frames as grpc::ByteBuffer, for the
@@ -219,40 +248,75 @@ inline void authorize(Shared& shared, grpc::ClientContext& context) {
 void fill_subscribe(v1::SubscribeRequest& out, const Shared::Subscription& shape,
                     const std::string& room_id);
 
-class SubscribeReader final : public Subscriber,
-                              public grpc::ClientReadReactor<grpc::ByteBuffer> {
+// A Subscribe stream. With resume() (--resume), the call is ended and a new
+// one opened that resumes from the last frame received (resume_from_tick
+// and that frame's server_time): the measurements go on across calls.
+class SubscribeReader final : public Subscriber {
  public:
   SubscribeReader(Shared& shared, Room& room, Depth depth) : Subscriber(shared, room, depth) {}
 
   void start(grpc::ChannelInterface& channel) {
-    fill_subscribe(request_, shape(), room_.id);
-    authorize(shared_, context_);
-    shared_.streams.add();
-    grpc::internal::ClientCallbackReaderFactory<grpc::ByteBuffer>::Create(
-        &channel, subscribe_method(), &context_, &request_, this);
-    StartRead(&response_);
-    StartCall();
-  }
-  void cancel() override { context_.TryCancel(); }
-
-  void OnReadDone(bool ok) override {
-    if (!ok) {
-      read_ended();  // OnDone follows with the status
-      return;
+    channel_ = &channel;
+    Call* call = nullptr;
+    {
+      std::lock_guard lock(calls_mu_);
+      call = add_call(false);
     }
-    on_frame(response_);
-    response_.Clear();
-    StartRead(&response_);
+    begin(*call);
   }
-  void OnDone(const grpc::Status& status) override {
-    on_done(status);
-    shared_.streams.done();  // last: the run may destroy this once all are done
+  // Teardown: the current call ends; no more are opened.
+  void cancel() override {
+    std::lock_guard lock(calls_mu_);
+    ending_ = true;
+    if (!calls_.empty()) calls_.back()->context.TryCancel();
+  }
+  // Ends the current call to open one that resumes (when it has had a
+  // frame; else nothing). Any thread.
+  void resume() override {
+    std::lock_guard lock(calls_mu_);
+    if (ending_ || calls_.empty() || calls_.back()->resuming || !has_frame()) return;
+    calls_.back()->resuming = true;
+    calls_.back()->context.TryCancel();
   }
 
  private:
-  grpc::ClientContext context_;
-  v1::SubscribeRequest request_;
-  grpc::ByteBuffer response_;
+  // One Subscribe call; kept until the reader goes (gRPC may touch a
+  // reactor until its OnDone has returned).
+  struct Call final : grpc::ClientReadReactor<grpc::ByteBuffer> {
+    Call(SubscribeReader& r, bool resumed) : reader(r), resumed_call(resumed) {}
+    void OnReadDone(bool ok) override {
+      if (!ok) {
+        if (!resuming) reader.read_ended();  // OnDone follows with the status
+        return;
+      }
+      reader.on_frame(response);
+      if (first && resumed_call) reader.count_resume(reader.last_kind());
+      first = false;
+      response.Clear();
+      StartRead(&response);
+    }
+    void OnDone(const grpc::Status& status) override { reader.call_done(*this, status); }
+
+    SubscribeReader& reader;
+    const bool resumed_call;
+    bool first = true;
+    std::atomic<bool> resuming{false};  // set by resume(), read by the reactions
+    grpc::ClientContext context;
+    v1::SubscribeRequest request;
+    grpc::ByteBuffer response;
+  };
+
+  // A new call (resumed: from the last frame), kept in calls_. Holds
+  // calls_mu_. begin() then starts it, without the lock: a reaction may
+  // need it.
+  Call* add_call(bool resumed);
+  void begin(Call& call);
+  void call_done(Call& call, const grpc::Status& status);
+
+  grpc::ChannelInterface* channel_ = nullptr;
+  std::mutex calls_mu_;
+  bool ending_ = false;  // guarded by calls_mu_
+  std::vector<std::unique_ptr<Call>> calls_;  // guarded by calls_mu_; the last is current
 };
 
 // One target as the wire carries it (a quaternion, rounded to float).

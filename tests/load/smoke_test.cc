@@ -297,6 +297,32 @@ TEST(LoadSmokeSetup, DecodedErrorAgainstAProtoReferenceIsWithinTheBound) {
   EXPECT_NE(refused.output.find("--reference"), std::string::npos) << refused.output;
 }
 
+// --resume: every subscriber reconnects each second with resume_from_tick,
+// is caught up (COALESCED) every time, and the run has no errors.
+TEST(LoadSmokeSetup, ResumedStreamsAreCaughtUpAndKeepMeasuring) {
+  auto server = RotsyncdProcess::start();
+  ASSERT_TRUE(server.ok()) << server.status();
+  for (const std::string encoding : {"proto", "segments"}) {
+    const LoadRun run = run_load((*server)->address(),
+                                 "--objects 50 --turning 1 --subscribers 3 --latency-subscribers 1"
+                                 " --push-rate 50 --speed 2 --start-turning --duration 2.5"
+                                 " --warmup 0.3 --no-progress --resume 1 --encoding " +
+                                     encoding,
+                                 "resume_" + encoding);
+    ASSERT_EQ(run.exit_status, 0) << run.output;
+    const nlohmann::json& r = run.report["resumes"];
+    EXPECT_EQ(r["calls"].get<int>(), 3 * 2) << run.output;
+    EXPECT_EQ(r["coalesced"].get<int>(), r["calls"].get<int>()) << run.output;
+    EXPECT_EQ(r["snapshot"].get<int>(), 0) << run.output;
+    EXPECT_EQ(run.report["errors"].size(), 0u) << run.output;
+    EXPECT_GT(run.report["pushes"]["visible"].get<int>(), 0) << run.output;
+  }
+  const LoadRun refused =
+      run_load((*server)->address(), "--resume 1 --push-mode sync --duration 1", "resume_sync");
+  EXPECT_EQ(refused.exit_status, 2) << refused.output;
+  EXPECT_NE(refused.output.find("--resume"), std::string::npos) << refused.output;
+}
+
 TEST(LoadSmokeSetup, UseExistingRunsOnTheRoomAndKeepsIt) {
   auto server = RotsyncdProcess::start();
   ASSERT_TRUE(server.ok()) << server.status();
