@@ -241,8 +241,6 @@ class Room {
   bool motions_since(Tick since, MotionSink& sink, KeyframeCursor* keyframes = nullptr) const;
   // Every object's motion as one frame at the last tick.
   void motion_snapshot(MotionSink& sink) const;
-  // The motion of the object in storage position `slot` now.
-  Motion motion_of(std::uint32_t slot) const;
 
  private:
   // Per object, kept small (48 bytes, plus its id in ids_): a tick walks
@@ -294,6 +292,8 @@ class Room {
   void remove_slot(std::uint32_t slot);
   glm::quat orientation_of(std::uint32_t slot) const noexcept;
   Tick last_changed_of(std::uint32_t slot) const noexcept;
+  // The object's motion now (after the last tick).
+  Motion motion_of(std::uint32_t slot) const;
   // Reports the removals after `since` (each id once) and the indexes
   // given after it, to a FrameSink or a MotionSink.
   template <typename Sink>
