@@ -293,16 +293,8 @@ class PieceCursor {
 
 void FrameReader::reset(Depth depth) {
   depth_ = depth;
-  compact_.present = false;
-  compact_.segments = false;
-  compact_.component_bits = 0;
-  compact_.max_error_deg = 0;
-  compact_.removed = compact_.changed = compact_.orientations = {};
-  compact_.rested = compact_.rest_orientations = compact_.turning = compact_.turns =
-      compact_.turn_orientations = {};
-  compact_.entries.clear();
-  compact_removed_ = compact_changed_ = 0;
-  segments_rested_ = segments_turning_ = 0;
+  compact_.clear();
+  segments_.clear();
   object_count_ = 0;
   tick_ = 0;
   seconds_ = 0;
@@ -362,8 +354,8 @@ bool FrameReader::count_pieces(const Piece* pieces, std::size_t n) {
     }
     c.set_limit(c.total());
   }
-  object_count_ += compact_changed_;
-  removed_ += compact_removed_;
+  object_count_ += indexed_object_count();
+  removed_ += compact_.removed_count + segments_.removed_count;
   return true;
 }
 
@@ -382,8 +374,8 @@ bool FrameReader::parse(const std::uint8_t* data, std::size_t size, Depth depth)
       return false;
     }
   }
-  object_count_ += compact_changed_;
-  removed_ += compact_removed_;
+  object_count_ += indexed_object_count();
+  removed_ += compact_.removed_count + segments_.removed_count;
   return true;
 }
 
@@ -427,10 +419,20 @@ bool FrameReader::parse_frame(const std::uint8_t* p, const std::uint8_t* end) {
 }
 
 bool FrameReader::parse_compact(const std::uint8_t* p, const std::uint8_t* end, bool segments) {
-  compact_.present = true;
-  compact_.segments = segments;
+  WireCompact& c = segments ? segments_ : compact_;
+  c.present = true;
+  c.segments = segments;
   const auto view = [](const std::uint8_t* b, const std::uint8_t* e) {
     return std::string_view(reinterpret_cast<const char*>(b), static_cast<std::size_t>(e - b));
+  };
+  // A bytes field: the last occurrence wins, as in protobuf's merge.
+  const auto list = [&](const std::uint8_t* b, const std::uint8_t* e, std::string_view& bytes,
+                        std::size_t& count) {
+    std::size_t n = 0;
+    if (!count_index_list(b, e, n)) return false;
+    bytes = view(b, e);
+    count = n;
+    return true;
   };
   while (p < end) {
     std::uint32_t field = 0, type = 0;
@@ -438,80 +440,73 @@ bool FrameReader::parse_compact(const std::uint8_t* p, const std::uint8_t* end, 
     if (field == Compact::kComponentBitsFieldNumber && type == kVarint) {
       std::uint64_t v = 0;
       if (!read_varint(p, end, v)) return false;
-      compact_.component_bits = static_cast<std::uint32_t>(v);
+      c.component_bits = static_cast<std::uint32_t>(v);
     } else if (field == Compact::kMaxErrorDegFieldNumber && type == kFixed64) {
       if (end - p < 8) return false;
       std::uint64_t bits = 0;
       for (int i = 0; i < 8; ++i) bits |= static_cast<std::uint64_t>(p[i]) << (8 * i);
       p += 8;
-      std::memcpy(&compact_.max_error_deg, &bits, sizeof bits);
+      std::memcpy(&c.max_error_deg, &bits, sizeof bits);
+    } else if (field == Compact::kIndexEntriesFieldNumber && type == kLen) {
+      const std::uint8_t* b = nullptr;
+      const std::uint8_t* e = nullptr;
+      if (!read_len(p, end, b, e)) return false;
+      if (depth_ != Depth::kObjects) continue;
+      std::uint64_t index = 0;
+      std::string_view id;
+      while (b < e) {
+        std::uint32_t f = 0, t = 0;
+        if (!read_tag(b, e, f, t)) return false;
+        if (f == Entry::kIndexFieldNumber && t == kVarint) {
+          if (!read_varint(b, e, index)) return false;
+        } else if (f == Entry::kObjectIdFieldNumber && t == kLen) {
+          const std::uint8_t* ib = nullptr;
+          const std::uint8_t* ie = nullptr;
+          if (!read_len(b, e, ib, ie)) return false;
+          id = view(ib, ie);
+        } else if (!skip(b, e, f, t)) {
+          return false;
+        }
+      }
+      c.entries.emplace_back(static_cast<std::uint32_t>(index), id);
     } else if (segments && field >= Segments::kRemovedFieldNumber &&
                field <= Segments::kTurnOrientationsFieldNumber && type == kLen) {
       const std::uint8_t* b = nullptr;
       const std::uint8_t* e = nullptr;
       if (!read_len(p, end, b, e)) return false;
-      using S = Segments;
-      std::size_t n = 0;
+      bool ok = true;
       switch (field) {
-        case S::kRemovedFieldNumber:
-          if (!count_index_list(b, e, n)) return false;
-          compact_.removed = view(b, e);
-          compact_removed_ = n;
+        case Segments::kRemovedFieldNumber:
+          ok = list(b, e, c.removed, c.removed_count);
           break;
-        case S::kRestedFieldNumber:
-          if (!count_index_list(b, e, n)) return false;
-          compact_.rested = view(b, e);
-          segments_rested_ = n;
+        case Segments::kRestedFieldNumber:
+          ok = list(b, e, c.rested, c.rested_count);
           break;
-        case S::kTurningFieldNumber:
-          if (!count_index_list(b, e, n)) return false;
-          compact_.turning = view(b, e);
-          segments_turning_ = n;
+        case Segments::kTurningFieldNumber:
+          ok = list(b, e, c.turning, c.turning_count);
           break;
-        case S::kRestOrientationsFieldNumber:
-          compact_.rest_orientations = view(b, e);
+        case Segments::kRestOrientationsFieldNumber:
+          c.rest_orientations = view(b, e);
           break;
-        case S::kTurnsFieldNumber:
-          compact_.turns = view(b, e);
+        case Segments::kTurnsFieldNumber:
+          c.turns = view(b, e);
           break;
         default:
-          compact_.turn_orientations = view(b, e);
+          c.turn_orientations = view(b, e);
           break;
       }
-      compact_changed_ = segments_rested_ + segments_turning_;
-    } else if (field >= Compact::kIndexEntriesFieldNumber &&
+      if (!ok) return false;
+    } else if (!segments && field >= Compact::kRemovedFieldNumber &&
                field <= Compact::kOrientationsFieldNumber && type == kLen) {
       const std::uint8_t* b = nullptr;
       const std::uint8_t* e = nullptr;
       if (!read_len(p, end, b, e)) return false;
-      if (field == Compact::kIndexEntriesFieldNumber) {
-        if (depth_ != Depth::kObjects) continue;
-        std::uint64_t index = 0;
-        std::string_view id;
-        while (b < e) {
-          std::uint32_t f = 0, t = 0;
-          if (!read_tag(b, e, f, t)) return false;
-          if (f == Entry::kIndexFieldNumber && t == kVarint) {
-            if (!read_varint(b, e, index)) return false;
-          } else if (f == Entry::kObjectIdFieldNumber && t == kLen) {
-            const std::uint8_t* ib = nullptr;
-            const std::uint8_t* ie = nullptr;
-            if (!read_len(b, e, ib, ie)) return false;
-            id = view(ib, ie);
-          } else if (!skip(b, e, f, t)) {
-            return false;
-          }
-        }
-        compact_.entries.emplace_back(static_cast<std::uint32_t>(index), id);
-      } else if (field == Compact::kRemovedFieldNumber || field == Compact::kChangedFieldNumber) {
-        // A bytes field: the last occurrence wins, as in protobuf's merge.
-        std::size_t n = 0;
-        if (!count_index_list(b, e, n)) return false;
-        const bool removed = field == Compact::kRemovedFieldNumber;
-        (removed ? compact_.removed : compact_.changed) = view(b, e);
-        (removed ? compact_removed_ : compact_changed_) = n;
+      if (field == Compact::kRemovedFieldNumber) {
+        if (!list(b, e, c.removed, c.removed_count)) return false;
+      } else if (field == Compact::kChangedFieldNumber) {
+        if (!list(b, e, c.changed, c.changed_count)) return false;
       } else {
-        compact_.orientations = view(b, e);
+        c.orientations = view(b, e);
       }
     } else if (!skip(p, end, field, type)) {  // unknown fields
       return false;

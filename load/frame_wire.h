@@ -46,7 +46,8 @@ struct WireObject {
 
 // A COMPACT frame's pieces (rotsync.v1.CompactFrame), or a SEGMENTS
 // frame's (rotsync.v1.SegmentsFrame: `segments` set), as views into the
-// parsed bytes: kObjects only.
+// parsed bytes (kObjects), and the lengths of its index lists (both depths;
+// the last occurrence of each, as protobuf merges).
 struct WireCompact {
   bool present = false;
   bool segments = false;
@@ -57,6 +58,19 @@ struct WireCompact {
   std::string_view rested, rest_orientations, turning, turns, turn_orientations;
   // The CompactIndexEntry messages, in order: (index, id).
   std::vector<std::pair<std::uint32_t, std::string_view>> entries;
+  std::size_t removed_count = 0, changed_count = 0, rested_count = 0, turning_count = 0;
+
+  // The objects its lists carry (changed, or rested and turning).
+  std::size_t object_count() const { return changed_count + rested_count + turning_count; }
+  void clear() {
+    present = segments = false;
+    component_bits = 0;
+    max_error_deg = 0;
+    removed = changed = orientations = {};
+    rested = rest_orientations = turning = turns = turn_orientations = {};
+    entries.clear();  // keeps its capacity across frames
+    removed_count = changed_count = rested_count = turning_count = 0;
+  }
 };
 
 class FrameReader {
@@ -84,14 +98,15 @@ class FrameReader {
   std::size_t removed_count() const { return removed_; }
   std::size_t object_count() const { return object_count_; }
   const std::vector<WireObject>& objects() const { return objects_; }
-  // COMPACT frames (Frame.compact): object_count() and removed_count()
-  // include the lengths of its index lists (the last of each, as protobuf
-  // merges), compact_object_count() the first alone; with kObjects,
-  // compact() has its pieces. SEGMENTS frames (Frame.segments) likewise,
-  // their objects being the rested and turning lists' indexes.
+  // COMPACT (Frame.compact) and SEGMENTS (Frame.segments) frames:
+  // object_count() and removed_count() include the lengths of their index
+  // lists, indexed_object_count() those alone; with kObjects, compact() and
+  // segments() have their pieces.
   const WireCompact& compact() const { return compact_; }
-  std::size_t compact_object_count() const { return compact_changed_; }
-  std::size_t compact_removed_count() const { return compact_removed_; }
+  const WireCompact& segments() const { return segments_; }
+  std::size_t indexed_object_count() const {
+    return compact_.object_count() + segments_.object_count();
+  }
 
   // Decodes one object's orientation (all its `orientation = 2` fields,
   // merged); false when that part of the object is malformed.
@@ -112,9 +127,7 @@ class FrameReader {
   std::size_t object_count_ = 0;
   Depth depth_ = Depth::kObjects;
   std::vector<WireObject> objects_;  // capacity kept across frames
-  WireCompact compact_;
-  std::size_t compact_removed_ = 0, compact_changed_ = 0;
-  std::size_t segments_rested_ = 0, segments_turning_ = 0;
+  WireCompact compact_, segments_;
 };
 
 }  // namespace rotsync::load::internal

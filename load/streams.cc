@@ -87,8 +87,11 @@ bool Subscriber::on_frame_bytes(const Arrival& at, const std::uint8_t* data, std
   if (!reader_.parse(data, size, FrameReader::Depth::kObjects)) return false;
   const std::int64_t server_us = reader_.seconds() * 1'000'000 + reader_.nanos() / 1'000;
   latencies_.clear();
-  if (reader_.compact().present) {
-    if (!on_compact(now_us, server_us)) return false;
+  const WireCompact* indexed = reader_.compact().present    ? &reader_.compact()
+                               : reader_.segments().present ? &reader_.segments()
+                                                            : nullptr;
+  if (indexed != nullptr) {
+    if (!on_compact(*indexed, now_us, server_us)) return false;
     if (keep_states_ > 0) keep_state();
     record(at, bytes);
     return true;
@@ -113,7 +116,7 @@ void Subscriber::keep_state() {
   state.tick = reader_.tick();
   state.max_error_deg = max_error_deg_;
   state.q.resize(objects_.size(), WireQuat{std::numeric_limits<float>::quiet_NaN(), 0, 0, 0});
-  const bool segments = reader_.compact().present && reader_.compact().segments;
+  const bool segments = shape().segments;
   for (std::size_t i = 0; i < objects_.size(); ++i) {
     if (segments) {
       if (i >= has_motion_.size() || !has_motion_[i]) continue;
@@ -129,8 +132,7 @@ void Subscriber::keep_state() {
   while (states_.size() > keep_states_) states_.pop_front();
 }
 
-bool Subscriber::on_compact(std::int64_t now_us, std::int64_t server_us) {
-  const WireCompact& c = reader_.compact();
+bool Subscriber::on_compact(const WireCompact& c, std::int64_t now_us, std::int64_t server_us) {
   const int bits = static_cast<int>(c.component_bits);
   const bool floats = c.segments && bits == wire::kFloatComponentBits;
   max_error_deg_ = c.max_error_deg;
@@ -148,7 +150,7 @@ bool Subscriber::on_compact(std::int64_t now_us, std::int64_t server_us) {
     const auto it = room_.slot_of.find(std::string(id));
     slot_by_index_[index] = it == room_.slot_of.end() ? -1 : static_cast<std::int32_t>(it->second);
   }
-  if (c.segments) return on_segments(now_us, server_us);
+  if (c.segments) return on_segments(c, now_us, server_us);
   if (!wire::read_index_list(c.changed, kMaxIndexes, indexes_, nullptr)) return false;
   wire::BitReader in(c.orientations);
   for (const std::uint32_t i : indexes_) {
@@ -166,8 +168,7 @@ bool Subscriber::on_compact(std::int64_t now_us, std::int64_t server_us) {
 
 // SEGMENTS: a rest is credited with its orientation, a turn with its
 // target (a turn toward a pushed target shows it from its first frame on).
-bool Subscriber::on_segments(std::int64_t now_us, std::int64_t server_us) {
-  const WireCompact& c = reader_.compact();
+bool Subscriber::on_segments(const WireCompact& c, std::int64_t now_us, std::int64_t server_us) {
   const int bits = static_cast<int>(c.component_bits);
   constexpr std::size_t kMaxIndexes = 1u << 24;
   const auto slot_of = [&](std::uint32_t index) {

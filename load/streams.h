@@ -175,9 +175,10 @@ class Subscriber {
   // Times the push `slot_index` shows by moving to `wq`, if any.
   void credit(std::int32_t slot_index, const WireQuat& wq, std::int64_t now_us,
               std::int64_t server_us);
-  // kPushes, a COMPACT frame in reader_: decodes it, credits pushes.
-  bool on_compact(std::int64_t now_us, std::int64_t server_us);
-  bool on_segments(std::int64_t now_us, std::int64_t server_us);
+  // kPushes, a COMPACT (or SEGMENTS) frame in reader_: decodes it,
+  // credits pushes.
+  bool on_compact(const WireCompact& c, std::int64_t now_us, std::int64_t server_us);
+  bool on_segments(const WireCompact& c, std::int64_t now_us, std::int64_t server_us);
   // Counts the frame reader_ holds (and latencies_) into interval_.
   void record(const Arrival& at, std::size_t bytes);
   // --reference: keeps the state at reader_'s tick.

@@ -88,9 +88,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (read_objects) {
     FUZZ_CHECK(read_count, "what kObjects reads, kCount reads");
     FUZZ_CHECK(same_head(objects, counted), "both depths read the same frame");
-    FUZZ_CHECK(objects.objects().size() + objects.compact_object_count() ==
+    FUZZ_CHECK(objects.objects().size() + objects.indexed_object_count() ==
                    objects.object_count(),
-               "the objects listed (and the COMPACT ones) are the objects counted");
+               "the objects listed (and the COMPACT and SEGMENTS ones) are the objects counted");
   }
 
   rotsync::v1::SubscribeResponse response;
@@ -113,8 +113,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                  objects.nanos() == f.server_time().nanos(),
              "the time protobuf reads");
   FUZZ_CHECK(objects.kind() == static_cast<std::int32_t>(f.kind()), "the kind protobuf reads");
-  const std::uint64_t compact_removed = index_list_size(f.compact().removed());
-  const std::uint64_t compact_changed = index_list_size(f.compact().changed());
+  const std::uint64_t compact_removed = index_list_size(f.compact().removed()) +
+                                         index_list_size(f.segments().removed());
+  const std::uint64_t compact_changed = index_list_size(f.compact().changed()) +
+                                         index_list_size(f.segments().rested()) +
+                                         index_list_size(f.segments().turning());
   FUZZ_CHECK(objects.removed_count() ==
                  static_cast<std::size_t>(f.removed_object_ids_size()) + compact_removed,
              "the removals protobuf reads");
@@ -122,6 +125,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                  static_cast<std::size_t>(f.objects_size()) + compact_changed,
              "the objects protobuf reads");
   FUZZ_CHECK(objects.compact().present == f.has_compact(), "COMPACT where protobuf sees it");
+  FUZZ_CHECK(objects.segments().present == f.has_segments(), "SEGMENTS where protobuf sees it");
+  FUZZ_CHECK(objects.segments().component_bits == f.segments().component_bits() &&
+                 objects.segments().turns == f.segments().turns() &&
+                 objects.segments().turn_orientations == f.segments().turn_orientations() &&
+                 objects.segments().rest_orientations == f.segments().rest_orientations() &&
+                 objects.segments().entries.size() ==
+                     static_cast<std::size_t>(f.segments().index_entries_size()),
+             "the SEGMENTS pieces protobuf reads");
   FUZZ_CHECK(objects.compact().component_bits == f.compact().component_bits(),
              "the component bits protobuf reads");
   FUZZ_CHECK(objects.compact().orientations == f.compact().orientations(),

@@ -23,7 +23,9 @@
 #include "rotsync/v1/rotsync.pb.h"
 #include "server/auth/base64url.h"
 #include "server/auth/signer.h"
+#include "rotsync/wire/segments.h"
 #include "server/codec/compact_frame_encoder.h"
+#include "server/codec/segments_frame_encoder.h"
 #include "server/codec/frame_encoder.h"
 #include "server/codec/model_codec.h"
 #include "server/config/settings_table.h"
@@ -436,6 +438,25 @@ void frame_seeds(Writer& w) {
   compact.set_kind(v1::FRAME_KIND_DELTA);
   room.run_tick(1001, core::Nanos(1'000'016'666'667), 0, compact);
   put_compact("compact-delta", compact);
+  // SEGMENTS: a snapshot (rests and a turn), a new turn with a keyframe
+  // batch, floats.
+  for (const int bits : {11, wire::kFloatComponentBits}) {
+    codec::SegmentsFrameEncoder segments("match-1", {}, bits, codec::WallClock{},
+                                         /*keyframe_ticks=*/16, 1);
+    const std::string name = "segments-" + std::to_string(bits);
+    segments.set_kind(v1::FRAME_KIND_SNAPSHOT);
+    segments.write_snapshot(room);
+    w.put(name + "-snapshot", 0x07, segments.bytes());
+    if (!room.enqueue({"ship", core::AbsoluteTarget{math::quat_xyzw(0, 0.7071068, 0, 0.7071068)}})
+             .ok()) {
+      std::exit(1);
+    }
+    room.run_tick(room.last_tick() + 1, core::Nanos(1'000'033'333'333), 0, compact);
+    segments.set_kind(v1::FRAME_KIND_DELTA);
+    if (!segments.write_since(room, room.last_tick() - 1, /*regular=*/true)) std::exit(1);
+    w.put(name + "-turn", 0x07, segments.bytes());
+    w.put(name + "-turn-split", 0x42, segments.bytes());
+  }
   // The same frame as protobuf writes a SyncResponse, with unknown fields.
   v1::SyncResponse sync;
   v1::Frame* f = sync.mutable_frame();

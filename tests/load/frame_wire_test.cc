@@ -471,10 +471,12 @@ TEST(FrameWire, SegmentsFramesCountTheirRestsAndTurns) {
       EXPECT_EQ(reader.object_count(), objects) << n;
       EXPECT_EQ(reader.removed_count(), list_length(s->removed())) << n;
     }
-    EXPECT_TRUE(reader.compact().segments);
-    EXPECT_EQ(reader.compact().turns, s->turns());
-    EXPECT_EQ(reader.compact().turn_orientations, s->turn_orientations());
-    EXPECT_EQ(reader.compact().rest_orientations, s->rest_orientations());
+    EXPECT_TRUE(reader.segments().present);
+    EXPECT_FALSE(reader.compact().present);
+    EXPECT_EQ(reader.segments().turns, s->turns());
+    EXPECT_EQ(reader.segments().turn_orientations, s->turn_orientations());
+    EXPECT_EQ(reader.segments().rest_orientations, s->rest_orientations());
+    EXPECT_EQ(reader.segments().component_bits, 11u);
     const std::size_t cut = bytes.size() / 2;
     const FrameReader::Piece pieces[] = {{data, cut}, {data + cut, bytes.size() - cut}};
     ASSERT_TRUE(reader.count_pieces(pieces, 2)) << n;
