@@ -63,10 +63,15 @@ absl::Status SegmentsDecoder::apply(const v1::Frame& frame, Frame& out) {
     if (id == nullptr) {
       return malformed("rested index " + std::to_string(i) + " is not in the index table");
     }
-    const std::optional<glm::dquat> q = wire::get_segment_orientation(rests, bits);
+    bool not_a_rotation = false;
+    const std::optional<glm::dquat> q = wire::get_segment_orientation(rests, bits, &not_a_rotation);
     if (!q) {
       return malformed("rest_orientations: " + std::to_string(m.rest_orientations().size()) +
                        " bytes, too few for " + std::to_string(rested_.size()) + " objects");
+    }
+    if (not_a_rotation) {
+      return malformed("rest_orientations: a float orientation that is not a rotation (not "
+                       "finite, or of length below 1e-3)");
     }
     ObjectMotion motion;
     motion.object_id = *id;
@@ -89,11 +94,16 @@ absl::Status SegmentsDecoder::apply(const v1::Frame& frame, Frame& out) {
       return malformed("turns: step " + std::to_string(record.step_now) + " is past tick " +
                        std::to_string(frame.tick()));
     }
-    const std::optional<glm::dquat> s = wire::get_segment_orientation(turns, bits);
-    std::optional<glm::dquat> t = wire::get_segment_orientation(turns, bits);
+    bool not_a_rotation = false;
+    const std::optional<glm::dquat> s = wire::get_segment_orientation(turns, bits, &not_a_rotation);
+    std::optional<glm::dquat> t = wire::get_segment_orientation(turns, bits, &not_a_rotation);
     if (!s || !t) {
       return malformed("turn_orientations: " + std::to_string(m.turn_orientations().size()) +
                        " bytes, too few for " + std::to_string(turning_.size()) + " turns");
+    }
+    if (not_a_rotation) {
+      return malformed("turn_orientations: a float orientation that is not a rotation (not "
+                       "finite, or of length below 1e-3)");
     }
     if (record.negate) t = -*t;
     wire::Turn turn;

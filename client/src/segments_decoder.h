@@ -7,8 +7,9 @@
 // Refuses (DATA_LOSS, naming what is wrong) a frame it cannot decode
 // exactly: a malformed index list or turn record, an index at or beyond
 // kMaxIndex, component_bits other than 4..16 or 32, orientations or turn
-// records shorter than their lists need, an index in rested or turning
-// with no table entry. The table is then left as it was.
+// records shorter than their lists need, float orientations that are no
+// rotation, a turn step past the frame's tick, an index in rested or
+// turning with no table entry. The table is then left as it was.
 //
 // Internal to the client library; one thread at a time.
 #pragma once

@@ -168,6 +168,11 @@ TEST(SegmentsDecoder, RefusesMalformedFramesAndKeepsItsTable) {
   v1::Frame hostile = with_turn(11, {1, 90, false, 0.5f});
   hostile.mutable_segments()->set_rested(std::string("\x00\xff\xff\xff\x07", 5));
   refused(hostile, "rested");
+  // Floats that are no rotation (no encoder writes them).
+  v1::Frame zero = with_turn(11, {1, 90, false, 0.5f});
+  zero.mutable_segments()->set_component_bits(32);
+  zero.mutable_segments()->set_turn_orientations(std::string(32, '\0'));
+  refused(zero, "not a rotation");
 }
 
 }  // namespace

@@ -54,7 +54,8 @@ void put_segment_orientation(BitWriter& out, const glm::quat& q, int bits) {
   for (const float c : {q.x, q.y, q.z, q.w}) out.put(std::bit_cast<std::uint32_t>(c), 32);
 }
 
-std::optional<glm::dquat> get_segment_orientation(BitReader& in, int bits) {
+std::optional<glm::dquat> get_segment_orientation(BitReader& in, int bits,
+                                                  bool* not_a_rotation) {
   if (bits != kFloatComponentBits) return get_orientation(in, bits);
   std::array<double, 4> c{};
   for (double& v : c) {
@@ -64,7 +65,10 @@ std::optional<glm::dquat> get_segment_orientation(BitReader& in, int bits) {
   }
   const double norm = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3]);
   // A hostile peer's zero or non-finite floats: the identity, never NaN.
-  if (!(norm > 1e-3) || !std::isfinite(norm)) return glm::dquat(1, 0, 0, 0);
+  if (!(norm >= 1e-3) || !std::isfinite(norm)) {
+    if (not_a_rotation != nullptr) *not_a_rotation = true;
+    return glm::dquat(1, 0, 0, 0);
+  }
   return glm::dquat(c[3] / norm, c[0] / norm, c[1] / norm, c[2] / norm);
 }
 

@@ -68,8 +68,8 @@ function checkSegmentsBits(componentBits) {
 /**
  * `count` orientations of a SEGMENTS field (`name`): smallest-three at 4..16
  * bits (src/compact.js), or four float32s each at 32, normalised (zero or
- * non-finite floats, which no encoder makes, give the identity, as the C++
- * reader does). The bytes must be exactly what `count` takes.
+ * non-finite floats, which no encoder makes, are refused, as the C++ and
+ * Python readers refuse them). The bytes must be exactly what `count` takes.
  */
 function decodeSegmentOrientations(bytes, count, componentBits, name) {
   try {
@@ -95,8 +95,11 @@ function segmentOrientations(bytes, count, componentBits, name) {
     const z = view.getFloat32(at + 8, true);
     const w = view.getFloat32(at + 12, true);
     const norm = Math.hypot(x, y, z, w);
-    out[j] = norm > 1e-3 && Number.isFinite(norm)
-      ? { x: x / norm, y: y / norm, z: z / norm, w: w / norm } : { x: 0, y: 0, z: 0, w: 1 };
+    if (!(norm >= 1e-3) || !Number.isFinite(norm)) {
+      throw new SegmentsFrameError(`${name}: orientation ${j} is (${x}, ${y}, ${z}, ${w}), `
+        + `not a rotation (not finite, or of length ${norm})`);
+    }
+    out[j] = { x: x / norm, y: y / norm, z: z / norm, w: w / norm };
   }
   return out;
 }

@@ -80,9 +80,11 @@ describe('SEGMENTS orientations and turn records', () => {
       assert.deepEqual([q.x, q.y, q.z, q.w], f.map((c) => c / n));
     });
     assert.equal(got[1].w, -1);
-    // Zero or non-finite floats (no encoder makes them): the identity, never NaN.
-    const bad = decodeSegmentOrientations(seg.floats([[0, 0, 0, 0], [NaN, 0, 0, 1], [Infinity, 0, 0, 0]]), 3, 32, 'x');
-    for (const q of bad) assert.deepEqual(q, { x: 0, y: 0, z: 0, w: 1 });
+    // Zero or non-finite floats (no encoder makes them): refused, naming the field.
+    for (const q of [[0, 0, 0, 0], [NaN, 0, 0, 1], [Infinity, 0, 0, 0]]) {
+      throwsSegments(() => decodeSegmentOrientations(seg.floats([yaw(1), q]), 2, 32, 'turnOrientations'),
+        /^turnOrientations: orientation 1 is .*not a rotation/);
+    }
   });
 
   it('wants exactly the bytes the count takes', () => {

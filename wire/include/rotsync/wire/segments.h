@@ -49,9 +49,13 @@ std::optional<int> segments_bits_for(double max_error_deg) noexcept;
 double smallest_three_sign(const glm::quat& q) noexcept;
 
 // One orientation at `bits` (4..16: smallest-three, which loses the sign;
-// kFloatComponentBits: four floats, sign kept).
+// kFloatComponentBits: four floats, sign kept). nullopt when the bytes run
+// out; floats that are no rotation (non-finite, or of length below 1e-3,
+// which no encoder writes) read as the identity, with *not_a_rotation set
+// when it is given (a strict reader refuses the frame).
 void put_segment_orientation(BitWriter& out, const glm::quat& q, int bits);
-std::optional<glm::dquat> get_segment_orientation(BitReader& in, int bits);
+std::optional<glm::dquat> get_segment_orientation(BitReader& in, int bits,
+                                                  bool* not_a_rotation = nullptr);
 
 // A turn as a client evaluates it (SegmentsFrame): at tick T, step
 // k = T - origin; `target` when k >= steps, slerp(start, target, k *
