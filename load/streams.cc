@@ -301,6 +301,14 @@ SubscribeReader::Call* SubscribeReader::add_call(bool resumed) {
   }
   authorize(shared_, call->context);
   shared_.streams.add();
+  // A long run with --resume opens a call per stream per resume: free the
+  // finished ones but the last (whose OnDone may still be returning).
+  if (calls_.size() > 2) {
+    const auto keep_from = calls_.end() - 1;
+    calls_.erase(std::remove_if(calls_.begin(), keep_from,
+                                [](const std::unique_ptr<Call>& c) { return c->finished; }),
+                 keep_from);
+  }
   calls_.push_back(std::move(call));
   return calls_.back().get();
 }
@@ -316,6 +324,7 @@ void SubscribeReader::call_done(Call& call, const grpc::Status& status) {
   Call* next = nullptr;
   {
     std::lock_guard lock(calls_mu_);
+    call.finished = true;
     if (call.resuming && !ending_ && !shared_.stopping.load()) {
       shared_.resumes.fetch_add(1, std::memory_order_relaxed);
       next = add_call(true);

@@ -302,6 +302,7 @@ class SubscribeReader final : public Subscriber {
     const bool resumed_call;
     bool first = true;
     std::atomic<bool> resuming{false};  // set by resume(), read by the reactions
+    bool finished = false;              // OnDone ran (guarded by calls_mu_)
     grpc::ClientContext context;
     v1::SubscribeRequest request;
     grpc::ByteBuffer response;
@@ -317,7 +318,9 @@ class SubscribeReader final : public Subscriber {
   grpc::ChannelInterface* channel_ = nullptr;
   std::mutex calls_mu_;
   bool ending_ = false;  // guarded by calls_mu_
-  std::vector<std::unique_ptr<Call>> calls_;  // guarded by calls_mu_; the last is current
+  // Guarded by calls_mu_; the last is current. Finished calls are freed
+  // at the next resume but one (by then their OnDone has long returned).
+  std::vector<std::unique_ptr<Call>> calls_;
 };
 
 // One target as the wire carries it (a quaternion, rounded to float).
