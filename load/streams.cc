@@ -212,7 +212,8 @@ bool Subscriber::on_segments(const WireCompact& c, std::int64_t now_us, std::int
     const std::optional<glm::dquat> target = wire::get_segment_orientation(turns, bits);
     if (!start || !target) return false;
     wire::Turn turn;
-    turn.origin = reader_.tick() - std::min<std::uint64_t>(record.step_now, reader_.tick());
+    turn.origin = static_cast<std::int64_t>(reader_.tick()) -
+                  static_cast<std::int64_t>(std::min<std::uint64_t>(record.step_now, reader_.tick() + 1));
     turn.start = *start;
     turn.target = record.negate ? -*target : *target;
     turn.fraction = static_cast<double>(record.fraction);

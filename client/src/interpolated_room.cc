@@ -150,7 +150,10 @@ absl::Status InterpolatedRoom::add_segments(const Frame& frame, Ns t) {
       next.target = -next.target;
     }
     const std::uint64_t from =
-        next.turning ? std::clamp(next.origin, previous, frame.tick) : frame.tick;
+        next.turning ? static_cast<std::uint64_t>(std::clamp<std::int64_t>(
+                           next.origin, static_cast<std::int64_t>(previous),
+                           static_cast<std::int64_t>(frame.tick)))
+                     : frame.tick;
     while (!track.empty() && track.back().first >= from) track.pop_back();
     track.emplace_back(from, std::move(next));
     while (track.size() > options_.history) track.pop_front();

@@ -90,9 +90,11 @@ absl::Status SegmentsDecoder::apply(const v1::Frame& frame, Frame& out) {
     if (!wire::get_turn_record(m.turns(), at, record, &error)) {
       return malformed("turns: " + error);
     }
-    if (record.step_now > frame.tick()) {
+    // A turn started at tick T is at step 1 there: at most one past the
+    // tick (origin -1 for a turn of tick 0).
+    if (record.step_now > frame.tick() + 1 || frame.tick() > std::uint64_t{1} << 62) {
       return malformed("turns: step " + std::to_string(record.step_now) + " is past tick " +
-                       std::to_string(frame.tick()));
+                       std::to_string(frame.tick()) + " + 1");
     }
     bool not_a_rotation = false;
     const std::optional<glm::dquat> s = wire::get_segment_orientation(turns, bits, &not_a_rotation);
@@ -107,7 +109,7 @@ absl::Status SegmentsDecoder::apply(const v1::Frame& frame, Frame& out) {
     }
     if (record.negate) t = -*t;
     wire::Turn turn;
-    turn.origin = frame.tick() - record.step_now;
+    turn.origin = static_cast<std::int64_t>(frame.tick()) - static_cast<std::int64_t>(record.step_now);
     turn.start = *s;
     turn.target = *t;
     turn.fraction = static_cast<double>(record.fraction);

@@ -139,7 +139,8 @@ void SegmentsFrameEncoder::end() {
       // the other way round.
       const bool negate = !floats && wire::smallest_three_sign(m.start) !=
                                          wire::smallest_three_sign(m.target);
-      wire::put_turn_record(records_, {tick_ - m.origin, static_cast<std::uint32_t>(m.steps),
+      const auto step_now = static_cast<std::uint64_t>(static_cast<std::int64_t>(tick_) - m.origin);
+      wire::put_turn_record(records_, {step_now, static_cast<std::uint32_t>(m.steps),
                                        negate, static_cast<float>(m.fraction_per_step)});
     }
     w.finish();

@@ -519,7 +519,7 @@ Motion Room::motion_of(std::uint32_t slot) const {
   m.start = turns_.start_f(i);
   m.target = turns_.target_f(i);
   m.steps = turns_.steps_to_arrive(i);
-  m.origin = last_tick_ - static_cast<Tick>(turns_.steps_taken(i));
+  m.origin = static_cast<std::int64_t>(last_tick_) - turns_.steps_taken(i);
   // The arc as 4-vectors, by atan2 (acos loses half the digits near 0),
   // from the floats the turn steps from: the phase reaches it on arrival.
   const glm::dquat s(m.start), t(m.target);

@@ -104,7 +104,7 @@ struct Motion {
   // target sign-aligned with the start), and the fraction of the arc from
   // start to target it covers per step (step k is slerp(start, target,
   // k * fraction), up to float rounding).
-  Tick origin = 0;
+  std::int64_t origin = 0;  // -1 for a turn started at tick 0
   glm::quat start{1, 0, 0, 0};
   glm::quat target{1, 0, 0, 0};
   double fraction_per_step = 1;

@@ -192,7 +192,7 @@ Frame motion_frame(FrameKind kind, std::uint64_t tick, std::vector<ObjectMotion>
   return f;
 }
 
-ObjectMotion turn(const std::string& id, std::uint64_t origin, double from, double to,
+ObjectMotion turn(const std::string& id, std::int64_t origin, double from, double to,
                   std::uint32_t steps) {
   ObjectMotion m;
   m.object_id = id;

@@ -117,7 +117,7 @@ TEST(SegmentsDecoder, ATurnLandsExactlyOnItsTargetAtItsArrivalStep) {
   ASSERT_EQ(out.motions.size(), 1u);
   const ObjectMotion& m = out.motions[0];
   EXPECT_TRUE(m.turning);
-  EXPECT_EQ(m.origin, 9u);
+  EXPECT_EQ(m.origin, 9);
   EXPECT_EQ(m.orientation_at(9 + 90), m.target);
   EXPECT_EQ(m.orientation_at(1e6), m.target);
   EXPECT_EQ(m.orientation_at(5), m.start);
@@ -125,6 +125,18 @@ TEST(SegmentsDecoder, ATurnLandsExactlyOnItsTargetAtItsArrivalStep) {
   EXPECT_NEAR(math::angle_between(m.orientation_at(9 + 45), m.start), math::kPi / 2, 0.01);
   ASSERT_EQ(out.objects.size(), 1u);
   EXPECT_EQ(out.objects[0].orientation, m.orientation_at(10));
+}
+
+// A room's first tick is 0: a turn started there has its origin at -1.
+TEST(SegmentsDecoder, ATurnOfTickZeroHasItsOriginBeforeIt) {
+  SegmentsDecoder decoder;
+  v1::Frame f = with_turn(0, {1, 90, false, 1.0f / 90});
+  Frame out = from_proto(f);
+  ASSERT_TRUE(decoder.apply(f, out).ok());
+  const ObjectMotion& m = out.motions.at(0);
+  EXPECT_EQ(m.origin, -1);
+  EXPECT_NEAR(math::angle_between(m.orientation_at(0), m.start), math::kPi / 90, 1e-4);
+  EXPECT_EQ(m.orientation_at(89), m.target);
 }
 
 TEST(SegmentsDecoder, RefusesMalformedFramesAndKeepsItsTable) {
@@ -154,7 +166,7 @@ TEST(SegmentsDecoder, RefusesMalformedFramesAndKeepsItsTable) {
   v1::Frame few = with_turn(11, {1, 90, false, 0.5f});
   few.mutable_segments()->mutable_turn_orientations()->resize(5);
   refused(few, "turn_orientations");
-  v1::Frame past = with_turn(11, {12, 90, false, 0.5f});
+  v1::Frame past = with_turn(11, {13, 90, false, 0.5f});  // 12 is a turn of tick 11
   refused(past, "past tick");
   v1::Frame unknown = with_turn(11, {1, 90, false, 0.5f});
   unknown.set_kind(v1::FRAME_KIND_DELTA);

@@ -346,8 +346,10 @@ class SegmentsDecoder {
     for (const { first, count } of turningRuns) {
       for (let i = first; i < first + count; i += 1) {
         const r = records[j];
-        if (r.stepNow > tick) { // a turn from before tick 0: no encoder writes it
-          throw new SegmentsFrameError(`turns: record ${j}'s step ${r.stepNow} is past tick ${tick}`);
+        // A turn started at tick T is at step 1 there: at most one past the
+        // tick (origin -1 for a turn of tick 0).
+        if (r.stepNow > tick + 1) {
+          throw new SegmentsFrameError(`turns: record ${j}'s step ${r.stepNow} is past tick ${tick} + 1`);
         }
         // Smallest-three loses the sign: the negate bit gives t the sign the
         // turn needs against s as decoded. Floats keep their signs.

@@ -312,8 +312,10 @@ class SegmentsDecoder:
     def _turns(tick, bits, ends, records):
         """Turn values from the decoded orientations (s, t pairs) and records."""
         for r, (k0, steps, negate, fraction) in enumerate(records):
-            if k0 > tick:  # a turn from before tick 0: no encoder writes it
-                raise SegmentsFrameError(f"turns: record {r}'s step {k0} is past tick {tick}")
+            # A turn started at tick T is at step 1 there: at most one past
+            # the tick (origin -1 for a turn of tick 0).
+            if k0 > tick + 1:
+                raise SegmentsFrameError(f"turns: record {r}'s step {k0} is past tick {tick} + 1")
             start, target = ends[2 * r], ends[2 * r + 1]
             if negate and bits != FLOAT_COMPONENT_BITS:
                 target = _negated(target)  # floats keep the sign they were sent with

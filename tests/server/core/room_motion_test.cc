@@ -47,8 +47,8 @@ class MotionReader final : public MotionSink {
       turn.target = glm::dquat(m.target);
       turn.fraction = m.fraction_per_step;
       turn.steps = static_cast<std::uint32_t>(m.steps);
-      EXPECT_GT(tick_, m.origin);
-      EXPECT_LT(tick_ - m.origin, static_cast<Tick>(m.steps)) << "an arrived turn is at rest";
+      EXPECT_GT(static_cast<std::int64_t>(tick_), m.origin);
+      EXPECT_LT(static_cast<std::int64_t>(tick_) - m.origin, m.steps) << "an arrived turn is at rest";
     } else {
       turn.start = turn.target = glm::dquat(m.orientation);
     }
@@ -144,6 +144,25 @@ TEST(RoomMotions, AReaderOfMotionsOnlyHasEveryOrientationAtEveryTick) {
     if (::testing::Test::HasFailure()) return;
   }
   EXPECT_GT(reader.turns_reported, 500u);
+}
+
+// A room's first tick is 0: a turn that starts there has its origin at -1,
+// and the closed form still gives every tick.
+TEST(RoomMotions, ATurnOfTheFirstTickStartsBeforeIt) {
+  Room room("arena", 60, Nanos(0));
+  NullSink null;
+  ASSERT_TRUE(room.create_object({"o", math::identity(), 1.0, "", std::nullopt}).ok());
+  ASSERT_TRUE(room.enqueue({"o", AbsoluteTarget{*math::from_axis_angle(math::Vec3(0, 1, 0), 0.5)}})
+                  .ok());
+  room.run_tick(0, Nanos(0), 0, null);
+  MotionReader reader;
+  room.motion_snapshot(reader);
+  ASSERT_EQ(reader.turns_reported, 1u);
+  EXPECT_EQ(reader.motions.at("o").origin, -1);
+  for (Tick t = 0; t < 40; ++t) {
+    if (t > 0) room.run_tick(t, kPeriod * static_cast<std::int64_t>(t), 0, null);
+    expect_matches(room, reader, t);
+  }
 }
 
 TEST(RoomMotions, ArrivalIsNoChangeAndKeyframesVisitEveryObject) {

@@ -106,7 +106,7 @@ struct ObjectMotion {
   std::string object_id;
   bool turning = false;
   math::Quat orientation = math::identity();  // at rest: always; turning: at the frame's tick
-  std::uint64_t origin = 0;
+  std::int64_t origin = 0;  // -1 for a turn started at tick 0
   math::Quat start = math::identity();
   math::Quat target = math::identity();  // with the sign the turn needs
   double fraction_per_step = 1;

@@ -59,9 +59,10 @@ std::optional<glm::dquat> get_segment_orientation(BitReader& in, int bits,
 
 // A turn as a client evaluates it (SegmentsFrame): at tick T, step
 // k = T - origin; `target` when k >= steps, slerp(start, target, k *
-// fraction) when 0 <= k < steps, `start` before the origin.
+// fraction) when 0 <= k < steps, `start` before the origin. A turn started
+// at a room's first tick, 0, has its origin at -1.
 struct Turn {
-  std::uint64_t origin = 0;
+  std::int64_t origin = 0;  // -1 for a turn started at tick 0
   glm::dquat start{1, 0, 0, 0};   // (w, x, y, z) as GLM orders its arguments
   glm::dquat target{1, 0, 0, 0};  // with the sign the turn needs
   double fraction = 1;            // of the arc per step, > 0
